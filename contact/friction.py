@@ -1,0 +1,141 @@
+"""Friction conditions for the Polach creep-force law: named, sourced parameter sets.
+
+Example
+-------
+>>> from contact import condition
+>>> condition("wet").mu0
+0.3
+"""
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+
+class PolachRuleWarning(UserWarning):
+    """A friction set breaks Polach's rule kS <= kA (its force may exceed mu Q)."""
+
+
+class _NumpyMath:
+    """The math functions the shared formulas need, as numpy ufuncs.
+
+    Exudyn's ``exudyn.symbolic`` module offers the same names (exp, atan, abs, max), so a
+    formula written against this interface also builds a symbolic (C++) user function.
+    """
+    exp = staticmethod(np.exp)
+    atan = staticmethod(np.arctan)
+    abs = staticmethod(np.abs)
+    max = staticmethod(np.maximum)
+    min = staticmethod(np.minimum)
+
+
+NUMPY_MATH = _NumpyMath()
+
+
+def falling_friction(slip_velocity, mu0, A, B, math=NUMPY_MATH):
+    """Polach's friction coefficient mu = mu0 ((1 - A) exp(-B |w|) + A), w the slip velocity [m/s]."""
+    return mu0 * ((1 - A) * math.exp(-B * math.abs(slip_velocity)) + A)
+
+
+# the paper's wear coefficients k0, g/s per N/mm^2, in SI kg/(s Pa)
+_K0_DRY = 0.55e-3 / 1e6
+_K0_WET = 0.16e-3 / 1e6
+
+
+@dataclass(frozen=True)
+class FrictionCondition:
+    """Polach parameters of one rail surface state.
+
+    Attributes
+    ----------
+    name : str
+    kA : float        reduction factor in the area of adhesion, (0, 1] [1]
+    kS : float        reduction factor in the area of slip, (0, 1] [1]; Polach: kS <= kA
+    mu0 : float       maximum (static) friction coefficient, (0, 1.5] [1]
+    A : float         ratio of limit friction at infinite slip to mu0, mu_inf/mu0, (0, 1] [1]
+    B : float         coefficient of exponential friction decrease, [0, 100] [s/m]
+    wear_coefficient : float
+        the paper's k0 relating wear rate to wear index, [kg/(s Pa)] (0.55 g/s per N/mm^2 dry,
+        0.16 wet); NaN where no source gives one
+    source : str
+    """
+
+    name: str
+    kA: float
+    kS: float
+    mu0: float
+    A: float
+    B: float
+    wear_coefficient: float = math.nan
+    source: str = "user-defined"
+
+    _RANGES = {"kA": (0.0, 1.0), "kS": (0.0, 1.0), "mu0": (0.0, 1.5), "A": (0.0, 1.0)}
+
+    def __post_init__(self) -> None:
+        for field, (low, high) in self._RANGES.items():
+            value = getattr(self, field)
+            if not (isinstance(value, (int, float)) and low < value <= high):
+                raise ValueError(f"FrictionCondition {self.name!r}: {field} = {value!r} is outside "
+                                 f"the allowed range ({low}, {high}]")
+        if not (isinstance(self.B, (int, float)) and 0.0 <= self.B <= 100.0):
+            raise ValueError(f"FrictionCondition {self.name!r}: B = {self.B!r} s/m is outside the "
+                             "allowed range [0, 100]")
+        if not (math.isnan(self.wear_coefficient) or self.wear_coefficient >= 0):
+            raise ValueError(f"FrictionCondition {self.name!r}: wear_coefficient = "
+                             f"{self.wear_coefficient!r} kg/(s Pa) must be >= 0 or NaN")
+        if self.kS > self.kA:
+            warnings.warn(
+                f"FrictionCondition {self.name!r}: kS = {self.kS} > kA = {self.kA} breaks Polach's "
+                "rule kS <= kA; the creep force can then exceed mu Q (kept as given)",
+                PolachRuleWarning, stacklevel=3)
+
+    def mu(self, slip_velocity, math=None):
+        """Friction coefficient at a slip velocity w [m/s] (see ``falling_friction``)."""
+        return falling_friction(slip_velocity, self.mu0, self.A, self.B, math or NUMPY_MATH)
+
+    def replace(self, **changes) -> "FrictionCondition":
+        return dataclasses.replace(self, **changes)
+
+
+def _builtin_sets() -> dict[str, FrictionCondition]:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PolachRuleWarning)  # the paper's wet set, kept as printed
+        return {
+            "dry": FrictionCondition("dry", 1.00, 0.30, 0.55, 0.40, 0.25, _K0_DRY,
+                                     "paper Table 3 (dry); k0 from paper section 3.3"),
+            "wet": FrictionCondition("wet", 0.30, 0.75, 0.30, 0.40, 0.09, _K0_WET,
+                                     "paper Table 3 (wet), kS > kA against Polach's rule, kept as "
+                                     "printed; k0 from paper section 3.3"),
+            "polach-dry": FrictionCondition("polach-dry", 1.00, 0.40, 0.55, 0.40, 0.60, _K0_DRY,
+                                            "Polach, Wear 258 (2005) Table 2 (dry); k0 assumed as "
+                                            "the paper's dry value"),
+            "polach-wet": FrictionCondition("polach-wet", 0.30, 0.10, 0.30, 0.40, 0.20, _K0_WET,
+                                            "Polach, Wear 258 (2005) Table 2 (wet); k0 assumed as "
+                                            "the paper's wet value"),
+        }
+
+
+CONDITIONS: dict[str, FrictionCondition] = _builtin_sets()
+
+
+def condition(name_or_condition) -> FrictionCondition:
+    """Look up a friction condition by name (a FrictionCondition passes through).
+
+    Raises KeyError listing the known names (and the closest ones) for an unknown name.
+    """
+    if isinstance(name_or_condition, FrictionCondition):
+        return name_or_condition
+    if not isinstance(name_or_condition, str):
+        raise TypeError(f"condition must be a FrictionCondition or a name, got {name_or_condition!r}")
+    try:
+        return CONDITIONS[name_or_condition]
+    except KeyError:
+        close = difflib.get_close_matches(name_or_condition, CONDITIONS, n=3)
+        raise KeyError(f"unknown friction condition {name_or_condition!r}; known: "
+                       f"{', '.join(CONDITIONS)}" + (f" (did you mean {', '.join(close)}?)"
+                                                     if close else "")) from None

@@ -1,0 +1,214 @@
+"""Locomotive parameter sets: the GT46Ace of Liu et al. (Wear 2016) Table 1, sourced and checked.
+
+Every field carries its SI unit and its source in the field metadata
+(``LocomotiveParameters.describe()`` lists them). Values the paper does not give are marked
+"assumed:" with the reasoning. The paper's own naming of the suspension levels is the reverse
+of railway usage: its "primary" springs are the body-bogie connections Zb1-2 and its
+"secondary" springs the bogie-wheelset connections Zw1-6; the fields here are named by where
+they sit (``body_bogie_*``, ``bogie_wheelset_*``) so that the ambiguity does not propagate.
+
+Example
+-------
+>>> from exuloco import LocomotiveParameters
+>>> p = LocomotiveParameters()
+>>> round(p.body_mass)
+90432
+>>> heavier = p.replace(total_mass=140e3)
+"""
+from __future__ import annotations
+
+import dataclasses
+import difflib
+from dataclasses import dataclass
+
+from exuloco._fields import describe_fields, param, validate_fields
+
+TABLE1 = "paper Table 1"
+GRAVITY = 9.81  # m/s^2, standard value used throughout
+
+
+@dataclass(frozen=True)
+class LocomotiveParameters:
+    """Parameters of the 2-D Co-Co locomotive model (21 mechanical DOF), SI units."""
+
+    name: str = "gt46ace"
+
+    # masses and inertias
+    total_mass: float = param(134e3, "kg", TABLE1 + " (total mass of locomotive 134 t)", 0, 1e6)
+    bogie_mass: float = param(12121.0, "kg", TABLE1 + " (mass of each bogie frame)", 0, 1e5)
+    wheelset_mass: float = param(
+        3221.0, "kg", "assumed: from paper Table 2, the 137.53 Hz wheelset vertical mode on the "
+        "2.4e9 N/m contact plus 5.2e6 N/m axle spring gives (2.4052e9)/(2 pi 137.53)^2 = 3221 kg; "
+        "includes the axle-hung share of the motor", 0, 2e4)
+    body_pitch_inertia: float = param(
+        3.675e6, "kg m^2", "assumed: body mass (90 432 kg) as a uniform box 22 m x 1.93 m, "
+        "m (L^2 + H^2) / 12; the paper does not give it", 0, 1e9)
+    bogie_pitch_inertia: float = param(
+        1.437e4, "kg m^2", "assumed: bogie frame as a uniform box 3.7 m x 0.733 m, "
+        "m (L^2 + H^2) / 12; the paper does not give it", 0, 1e7)
+    wheelset_spin_inertia: float = param(
+        1.351e3, "kg m^2", TABLE1 + " (effective moment of inertia of axle and motor at the axle)",
+        0, 1e5)
+
+    # geometry (lengths along x, heights along z above the rail)
+    wheel_radius: float = param(0.508, "m", TABLE1 + " (wheel diameter 1.016 m)", 0, 1.0)
+    axle_spacing: float = param(1.3, "m", TABLE1 + " (horizontal distance between axles)", 0, 5)
+    bogie_spacing: float = param(
+        13.7, "m", TABLE1 + " (horizontal distance between bogie mass centres)", 0, 50)
+    body_length: float = param(22.0, "m", TABLE1 + " (locomotive body length L1)", 0, 60)
+    body_height: float = param(1.93, "m", TABLE1 + " (body height without bogie Lch)", 0, 6)
+    bogie_length: float = param(3.7, "m", TABLE1 + " (bogie length L2)", 0, 10)
+    bogie_height: float = param(0.733, "m", TABLE1 + " (bogie height Lbh)", 0, 3)
+    body_bogie_gap: float = param(
+        0.3605, "m", TABLE1 + " (vertical distance between body bottom and bogie top)", 0, 2)
+    bogie_wheel_gap: float = param(
+        0.127, "m", TABLE1 + " (vertical distance between bogie bottom and wheel top)", -1, 1)
+    traction_rod_height: float = param(
+        1.5095, "m", "assumed: the traction rod acts at the bogie frame's mass-centre height "
+        "(wheel top 1.016 + gap 0.127 + half bogie height 0.3665); the paper does not say", 0, 5)
+    coupler_height: float = param(
+        0.876, "m", "public data: AAR standard coupler centre-line height 34.5 in above the rail "
+        "(the paper does not say where the train load acts)", 0, 3)
+
+    # suspension (per connection; the paper's Table 1 names in the sources)
+    body_bogie_stiffness: float = param(
+        89e6, "N/m", TABLE1 + " ('primary suspension springs (Zb1-2)', one per bogie)", 0, 1e10)
+    body_bogie_damping: float = param(
+        10e3, "N s/m", TABLE1 + " ('primary suspension vertical damping', assigned to the paper's "
+        "primary = body-bogie level)", 0, 1e8, low_open=False)
+    body_bogie_shear_stiffness: float = param(
+        0.188e6, "N/m", TABLE1 + " ('longitudinal and lateral shear stiffness (Xb1-2)', "
+        "one per bogie)", 0, 1e10, low_open=False)
+    traction_rod_stiffness: float = param(
+        5e6, "N/m", TABLE1 + " ('traction rods stiffness', one per bogie)", 0, 1e10, low_open=False)
+    bogie_wheelset_stiffness: float = param(
+        5.2e6, "N/m", TABLE1 + " ('secondary suspension springs (Zw1-6)', one per wheelset)",
+        0, 1e10)
+    bogie_wheelset_damping: float = param(
+        2e4, "N s/m", TABLE1 + " ('secondary suspension vertical damping', assigned to the paper's "
+        "secondary = bogie-wheelset level)", 0, 1e8, low_open=False)
+
+    # wheel-rail contact
+    contact_stiffness: float = param(
+        2.4e9, "N/m", TABLE1 + " ('wheel contact stiffness', per wheelset)", 0, 1e12)
+    rail_damping: float = param(1e6, "N s/m", TABLE1 + " ('rail damping', per wheelset)",
+                                0, 1e9, low_open=False)
+    rail_crown_radius: float = param(
+        0.3, "m", "assumed: 300 mm head radius of a 60 kg/m rail (EN 13674-1 60E1); the paper "
+        "does not give the rail profile", 0, 10)
+    youngs_modulus: float = param(210e9, "Pa", "assumed: rail and wheel steel", 0, 1e13)
+    poisson_ratio: float = param(0.28, "1", "assumed: rail and wheel steel", 0, 0.5)
+
+    # train and drive
+    load_mass: float = param(4.5e6, "kg", TABLE1 + " (90 000 kg per carriage x 50 carriages)",
+                             0, 1e8, low_open=False)
+    load_force: float = param(4.8e5, "N", TABLE1 + " (load force, '90 % of maximum traction "
+                              "effort')", 0, 1e7, low_open=False)
+    gear_ratio: float = param(90 / 17, "1", TABLE1 + " (printed 17/90 = pinion/gear teeth; "
+                              "motor speed = gear_ratio x axle speed)", 0, 50)
+    creep_threshold: float = param(0.04, "1", TABLE1 + " (creep threshold 4 %)", 0, 1)
+    gravity: float = param(GRAVITY, "m/s^2", "standard gravity", 0, 100)
+
+    def __post_init__(self) -> None:
+        validate_fields(self)
+        if self.body_mass <= 0:
+            raise ValueError(
+                f"LocomotiveParameters: total_mass = {self.total_mass} kg leaves no car body mass "
+                f"after 2 bogies ({self.bogie_mass} kg) and 6 wheelsets ({self.wheelset_mass} kg); "
+                f"total_mass must exceed {2 * self.bogie_mass + 6 * self.wheelset_mass} kg")
+        if 2 * self.axle_spacing >= self.bogie_length + 2 * self.wheel_radius:
+            raise ValueError(f"LocomotiveParameters.axle_spacing = {self.axle_spacing} m does not "
+                             f"fit three axles on a bogie_length of {self.bogie_length} m")
+        if self.bogie_spacing + self.bogie_length > self.body_length:
+            raise ValueError(f"LocomotiveParameters.bogie_spacing = {self.bogie_spacing} m puts the "
+                             f"bogies outside the body_length of {self.body_length} m")
+
+    # --- derived quantities -------------------------------------------------------------
+    @property
+    def body_mass(self) -> float:
+        """Car body mass: total minus two bogie frames and six wheelsets [kg]."""
+        return self.total_mass - 2 * self.bogie_mass - 6 * self.wheelset_mass
+
+    @property
+    def wheel_centre_height(self) -> float:
+        """Height of the axle centres above the rail [m]."""
+        return self.wheel_radius
+
+    @property
+    def bogie_cg_height(self) -> float:
+        """Bogie frame mass centre above the rail: wheel top + gap + half frame height [m]."""
+        return 2 * self.wheel_radius + self.bogie_wheel_gap + self.bogie_height / 2
+
+    @property
+    def bogie_top_height(self) -> float:
+        return 2 * self.wheel_radius + self.bogie_wheel_gap + self.bogie_height
+
+    @property
+    def body_bottom_height(self) -> float:
+        return self.bogie_top_height + self.body_bogie_gap
+
+    @property
+    def body_cg_height(self) -> float:
+        """Car body mass centre above the rail: body bottom + half body height [m]."""
+        return self.body_bottom_height + self.body_height / 2
+
+    @property
+    def bogie_positions(self) -> tuple[float, float]:
+        """Bogie centres along x relative to the body centre, leading (front, +x) first [m]."""
+        return (self.bogie_spacing / 2, -self.bogie_spacing / 2)
+
+    @property
+    def axle_offsets(self) -> tuple[float, float, float]:
+        """Axle positions along x relative to their bogie centre, leading first [m]."""
+        return (self.axle_spacing, 0.0, -self.axle_spacing)
+
+    @property
+    def axle_positions(self) -> tuple[float, ...]:
+        """The six axles along x relative to the body centre, axle 1 (leading) first [m]."""
+        return tuple(xb + xa for xb in self.bogie_positions for xa in self.axle_offsets)
+
+    @property
+    def static_axle_load(self) -> float:
+        """Static vertical rail load per axle (both wheels) at rest [N]."""
+        return self.total_mass * self.gravity / 6
+
+    @property
+    def static_wheel_load(self) -> float:
+        """Static vertical load per wheel at rest, Q [N] (about 110 kN for the GT46Ace)."""
+        return self.static_axle_load / 2
+
+    @property
+    def adhesive_weight(self) -> float:
+        """Total weight on the driven axles (all six are driven) [N]."""
+        return self.total_mass * self.gravity
+
+    # --- variation and provenance -------------------------------------------------------
+    def replace(self, **changes) -> "LocomotiveParameters":
+        """A validated copy with some fields changed; unknown names raise TypeError."""
+        names = {f.name for f in dataclasses.fields(self)}
+        for key in changes:
+            if key not in names:
+                close = difflib.get_close_matches(key, names, n=3)
+                raise TypeError(f"LocomotiveParameters has no field {key!r}"
+                                + (f"; did you mean {', '.join(close)}?" if close else ""))
+        return dataclasses.replace(self, **changes)
+
+    def describe(self) -> list[dict]:
+        """Rows of name, value, unit and source for every parameter."""
+        return describe_fields(self)
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+PARAMETER_SETS: dict[str, LocomotiveParameters] = {"gt46ace": LocomotiveParameters()}
+
+
+def parameter_set(name: str) -> LocomotiveParameters:
+    """A named parameter set; an unknown name lists the known ones."""
+    try:
+        return PARAMETER_SETS[name]
+    except KeyError:
+        close = difflib.get_close_matches(name, PARAMETER_SETS, n=3)
+        raise KeyError(f"unknown parameter set {name!r}; known sets: {', '.join(PARAMETER_SETS)}"
+                       + (f" (did you mean {', '.join(close)}?)" if close else "")) from None
