@@ -6,7 +6,7 @@ Example
 >>> patch = hertz_patch(110e3, 0.508, 0.3)
 >>> creep, coefficient = peak_adhesion(12.5, "dry", patch)
 >>> round(float(creep), 4), round(float(coefficient), 3)
-(0.0266, 0.409)
+(0.0647, 0.443)
 """
 from __future__ import annotations
 

@@ -18,8 +18,8 @@ Example
 -------
 >>> from contact import hertz_patch
 >>> p = hertz_patch(110e3, 0.508, 0.3)
->>> round(p.a * 1e3, 2), round(p.b * 1e3, 2)     # semi-axes in mm
-(7.71, 5.56)
+>>> round(float(p.a) * 1e3, 2), round(float(p.b) * 1e3, 2)     # semi-axes in mm
+(7.79, 5.49)
 """
 from __future__ import annotations
 

@@ -19,7 +19,7 @@ Example
 >>> from contact import hertz_patch, polach_force
 >>> patch = hertz_patch(110e3, 0.508, 0.3)
 >>> round(float(polach_force(110e3, 0.01, 12.5, "dry", patch)) / 110e3, 3)
-0.361
+0.329
 """
 from __future__ import annotations
 

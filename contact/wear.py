@@ -23,7 +23,7 @@ Example
 -------
 >>> from contact.wear import wear_index, wear_regime
 >>> idx = wear_index(50e3, 0.01, 100e-6)      # 50 kN, 1 % creep, 100 mm^2
->>> idx / 1e6                                  # N/mm^2
+>>> float(idx) / 1e6                           # N/mm^2
 5.0
 >>> wear_regime(idx).name
 'MILD'
