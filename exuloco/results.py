@@ -1,0 +1,209 @@
+"""Simulation results: named time series, wear post-processing, phase statistics, files.
+
+A ``Results`` holds the time vector and named series (per-axle series have shape (n, 6), axle
+1 = leading first), the scenario and the run's metadata. Wear quantities are derived from the
+mechanical series with ``contact`` (one formula, no copy): wear index T gamma / A with the
+Hertz area of the current wheel load, regime, and wear rate (the paper's k0 x index, and the
+T-gamma wear function). Per-axle values are for the axle (two wheels): force and wear rate
+summed over the two wheels, index and creep per wheel.
+
+Files: ``save(dir)`` writes ``series.npz``, ``summary.json`` and ``phases.csv``, each to a
+temporary name first, so a reader never sees a partial file.
+
+Example
+-------
+>>> import numpy as np
+>>> from exuloco.results import Results
+>>> from exuloco.scenario import scenario
+>>> t = np.linspace(0, 50, 501)
+>>> r = Results(t, {"vehicle_speed": np.full(501, 12.5)}, scenario("dry-wet"), drive="dc")
+>>> float(r["vehicle_speed"][-1])
+12.5
+"""
+from __future__ import annotations
+
+import csv
+import difflib
+import io
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from contact import CONDITIONS, hertz_patch
+from contact.wear import N_PER_MM2, paper_wear_rate, t_gamma_wear_rate, wear_index, wear_regime
+from exuloco.io import atomic_path, write_text
+from exuloco.parameters import LocomotiveParameters
+from exuloco.scenario import Scenario
+
+AXLES = 6
+CONDITION_NAMES = tuple(CONDITIONS)  # codes stored in the "friction_code" series
+
+
+@dataclass
+class Results:
+    t: np.ndarray
+    series: dict[str, np.ndarray]
+    scenario: Scenario
+    drive: str = ""
+    fidelity: str = ""
+    params: LocomotiveParameters = field(default_factory=LocomotiveParameters)
+    wall_time: float = float("nan")
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        try:
+            return self.series[name]
+        except KeyError:
+            close = difflib.get_close_matches(name, self.series, n=3)
+            raise KeyError(f"no series {name!r}" + (f"; did you mean {', '.join(close)}?" if close
+                                                   else f"; series: {', '.join(self.series)}")
+                           ) from None
+
+    def names(self) -> list[str]:
+        return list(self.series)
+
+    @property
+    def simulated_time(self) -> float:
+        return float(self.t[-1] - self.t[0])
+
+    # --- statistics ------------------------------------------------------------------
+    def window(self, t_start: float, t_end: float) -> np.ndarray:
+        """Boolean mask of the samples in [t_start, t_end)."""
+        return (self.t >= t_start) & (self.t < t_end)
+
+    def phase_statistics(self) -> dict[str, dict]:
+        """Mean and standard deviation per axle of creep, traction, wear index and wear rate,
+        and the wear mass per axle, in each phase of the scenario (the Table 4 analog). SI."""
+        table = {}
+        for phase in self.scenario.phases:
+            mask = self.window(phase.t_start, phase.t_end)
+            if mask.sum() < 2:
+                raise ValueError(f"phase {phase.name!r} holds fewer than two samples")
+            row = {"t_start": phase.t_start, "t_end": phase.t_end}
+            for name in ("creep", "tangential_force", "wear_index", "wear_rate",
+                         "wear_rate_t_gamma", "normal_force", "motor_torque"):
+                if name in self.series:
+                    values = self.series[name][mask]
+                    row[name + "_mean"] = values.mean(axis=0)
+                    row[name + "_std"] = values.std(axis=0)
+            if "wear_rate" in self.series:
+                row["wear_mass"] = integrate(self.t, self.series["wear_rate"], phase.t_start,
+                                             phase.t_end)
+            table[phase.name] = row
+        return table
+
+    def wear_mass(self, t_start: float | None = None, t_end: float | None = None) -> np.ndarray:
+        """Worn rail mass per axle [kg] over [t_start, t_end) (default: after settling)."""
+        t_start = self.scenario.settling_time if t_start is None else t_start
+        t_end = self.t[-1] if t_end is None else t_end
+        return integrate(self.t, self["wear_rate"], t_start, t_end)
+
+    # --- edge units: the documented JSON summary --------------------------------------
+    def summary(self) -> dict:
+        """The stable JSON summary (units in the keys; axles 1-6 from the leading end)."""
+        phases = {}
+        for name, row in self.phase_statistics().items():
+            phases[name] = {
+                "t_start_s": row["t_start"], "t_end_s": row["t_end"],
+                "creep_percent_mean": _list(row["creep_mean"] * 100),
+                "traction_kN_mean": _list(row["tangential_force_mean"] / 1e3),
+                "wear_index_mean": _list(row["wear_index_mean"] / N_PER_MM2),
+                "wear_index_std": _list(row["wear_index_std"] / N_PER_MM2),
+                "wear_rate_g_s_mean": _list(row["wear_rate_mean"] * 1e3),
+            }
+        speed = self["vehicle_speed"]
+        return {
+            "drive": self.drive, "scenario": self.scenario.name, "fidelity": self.fidelity,
+            "simulated_time_s": self.simulated_time, "wall_time_s": self.wall_time,
+            "real_time_factor": self.wall_time / self.simulated_time,
+            "final_speed_kmh": float(speed[-1]) * 3.6,
+            "phases": phases,
+            "wear_mass_g": _list(self.wear_mass() * 1e3),
+        }
+
+    def phase_csv(self) -> str:
+        """One row per phase x axle, edge units named in the header."""
+        buffer = io.StringIO()
+        writer = csv.writer(buffer, lineterminator="\n")
+        writer.writerow(["phase", "t_start_s", "t_end_s", "axle", "creep_percent_mean",
+                         "creep_percent_std", "traction_kN_mean", "traction_kN_std",
+                         "wear_index_n_per_mm2_mean", "wear_index_n_per_mm2_std",
+                         "wear_rate_g_s_mean", "wear_mass_g"])
+        for name, row in self.phase_statistics().items():
+            for axle in range(AXLES):
+                writer.writerow([
+                    name, row["t_start"], row["t_end"], axle + 1,
+                    f"{row['creep_mean'][axle] * 100:.6g}", f"{row['creep_std'][axle] * 100:.6g}",
+                    f"{row['tangential_force_mean'][axle] / 1e3:.6g}",
+                    f"{row['tangential_force_std'][axle] / 1e3:.6g}",
+                    f"{row['wear_index_mean'][axle] / N_PER_MM2:.6g}",
+                    f"{row['wear_index_std'][axle] / N_PER_MM2:.6g}",
+                    f"{row['wear_rate_mean'][axle] * 1e3:.6g}",
+                    f"{row['wear_mass'][axle] * 1e3:.6g}"])
+        return buffer.getvalue()
+
+    # --- files ------------------------------------------------------------------------
+    def save(self, directory) -> Path:
+        """Write series.npz, summary.json and phases.csv into ``directory``, each atomically."""
+        directory = Path(directory)
+        summary = self.summary()
+        csv_text = self.phase_csv()
+        meta = {"scenario": self.scenario.to_dict(), "params": self.params.to_dict(),
+                "drive": self.drive, "fidelity": self.fidelity, "wall_time": self.wall_time}
+        with atomic_path(directory / "series.npz") as tmp:
+            with open(tmp, "wb") as handle:
+                np.savez_compressed(handle, t=self.t, _meta=np.array(json.dumps(meta)),
+                                    **self.series)
+        write_text(directory / "summary.json", json.dumps(summary, indent=2) + "\n")
+        write_text(directory / "phases.csv", csv_text)
+        return directory
+
+    @classmethod
+    def load(cls, directory) -> "Results":
+        with np.load(Path(directory) / "series.npz") as data:
+            meta = json.loads(str(data["_meta"]))
+            series = {k: data[k] for k in data.files if k not in ("t", "_meta")}
+            t = data["t"]
+        return cls(t, series, Scenario.from_dict(meta["scenario"]), meta["drive"],
+                   meta["fidelity"], LocomotiveParameters(**meta["params"]), meta["wall_time"])
+
+
+def _list(values) -> list[float]:
+    return [float(v) for v in np.atleast_1d(values)]
+
+
+def integrate(t: np.ndarray, values: np.ndarray, t_start: float, t_end: float) -> np.ndarray:
+    """Trapezoidal integral of ``values`` (n,) or (n, k) over [t_start, t_end] (linear
+    interpolation at the window edges)."""
+    inside = (t > t_start) & (t < t_end)
+    times = np.concatenate([[t_start], t[inside], [t_end]])
+    values = np.asarray(values, dtype=float)
+    flat = values.reshape(len(t), -1)
+    columns = [np.interp(times, t, flat[:, j]) for j in range(flat.shape[1])]
+    result = np.array([np.trapezoid(c, times) for c in columns])
+    return result.reshape(values.shape[1:]) if values.ndim > 1 else result[0]
+
+
+def add_wear(series: dict[str, np.ndarray], params: LocomotiveParameters) -> dict[str, np.ndarray]:
+    """Derive the wear series from per-axle ``creep``, ``tangential_force`` (axle, N),
+    ``normal_force`` (axle, N), ``friction_code`` (index into CONDITION_NAMES) and
+    ``vehicle_speed``; returns a new dict with wear_index [Pa], wear_regime, wear_rate [kg/s,
+    paper k0] and wear_rate_t_gamma [kg/s] per axle added."""
+    out = dict(series)
+    wheel_load = np.maximum(np.asarray(series["normal_force"], dtype=float) / 2, 1.0)
+    patch = hertz_patch(wheel_load, params.wheel_radius, params.rail_crown_radius,
+                        params.youngs_modulus, params.poisson_ratio)
+    wheel_force = np.asarray(series["tangential_force"], dtype=float) / 2
+    index = wear_index(wheel_force, series["creep"], patch.area)
+    out["wear_index"] = index
+    out["wear_regime"] = wear_regime(index)
+    codes = np.asarray(series["friction_code"], dtype=int)
+    rate = np.zeros_like(index)
+    for code, name in enumerate(CONDITION_NAMES):
+        on = codes == code
+        rate[on] = 2 * paper_wear_rate(index[on], name)  # two contacts per axle
+    out["wear_rate"] = rate
+    speed = np.asarray(series["vehicle_speed"], dtype=float)[:, None]
+    out["wear_rate_t_gamma"] = 2 * t_gamma_wear_rate(index, speed, patch.area)
+    return out

@@ -1,0 +1,86 @@
+"""Results: wear post-processing against hand values, phase statistics, atomic files."""
+import json
+
+import numpy as np
+import pytest
+
+from contact import hertz_patch
+from contact.wear import N_PER_MM2
+from exuloco import LocomotiveParameters
+from exuloco.results import CONDITION_NAMES, Results, add_wear, integrate
+from exuloco.scenario import scenario
+
+P = LocomotiveParameters()
+
+
+def _synthetic(n=5001):
+    t = np.linspace(0.0, 50.0, n)
+    wet = (t >= 10.0) & (t < 20.0)
+    code = np.where(wet, CONDITION_NAMES.index("wet"), CONDITION_NAMES.index("dry"))
+    series = {
+        "vehicle_speed": np.full(n, 12.5),
+        "creep": np.where(wet, 0.04, 0.002)[:, None] * np.ones((1, 6)),
+        "tangential_force": np.full((n, 6), 100e3),
+        "normal_force": np.full((n, 6), 2 * P.static_wheel_load),
+        "friction_code": np.repeat(code[:, None], 6, axis=1),
+    }
+    return t, add_wear(series, P)
+
+
+def test_wear_series_match_hand_calculation():
+    t, series = _synthetic()
+    area = float(hertz_patch(P.static_wheel_load, 0.508, P.rail_crown_radius).area)
+    dry_index = 50e3 * 0.002 / area  # per wheel: half the axle force
+    assert series["wear_index"][0, 0] == pytest.approx(dry_index)
+    assert series["wear_rate"][0, 0] == pytest.approx(2 * 0.55e-3 * dry_index / N_PER_MM2)
+    wet_i = np.searchsorted(t, 15.0)
+    assert series["wear_rate"][wet_i, 3] == pytest.approx(2 * 0.16e-3 * 50e3 * 0.04 / area / N_PER_MM2)
+    assert series["wear_regime"][wet_i, 0] == 1  # 14.9 N/mm^2: severe
+
+
+def test_integrate_constant_and_linear_exactly():
+    t = np.linspace(0, 10, 11)
+    assert integrate(t, np.full(11, 2.0), 2.5, 7.25) == pytest.approx(2.0 * 4.75)
+    assert integrate(t, t, 0.0, 10.0) == pytest.approx(50.0)
+    np.testing.assert_allclose(integrate(t, np.ones((11, 6)), 0, 10), np.full(6, 10.0))
+
+
+def test_phase_statistics_wear_mass_and_summary():
+    t, series = _synthetic()
+    r = Results(t, series, scenario("dry-wet-dry"), drive="dc", fidelity="-", params=P,
+                wall_time=2.0)
+    stats = r.phase_statistics()
+    assert stats["wet transient"]["creep_mean"] == pytest.approx(np.full(6, 0.04))
+    dry_rate = series["wear_rate"][0]
+    assert stats["dry recovery"]["wear_mass"] == pytest.approx(dry_rate * 30.0, rel=1e-9)
+    summary = r.summary()
+    assert summary["real_time_factor"] == pytest.approx(0.04)
+    assert summary["phases"]["wet transient"]["creep_percent_mean"] == pytest.approx([4.0] * 6)
+    assert len(summary["wear_mass_g"]) == 6
+    with pytest.raises(KeyError, match="did you mean creep"):
+        r["crep"]
+
+
+def test_save_and_load_round_trip(tmp_path):
+    t, series = _synthetic(501)
+    r = Results(t, series, scenario("dry-wet"), drive="ac", fidelity="averaged", params=P,
+                wall_time=1.5)
+    r.save(tmp_path / "run")
+    assert sorted(p.name for p in (tmp_path / "run").iterdir()) == ["phases.csv", "series.npz",
+                                                                    "summary.json"]
+    back = Results.load(tmp_path / "run")
+    assert back.scenario == r.scenario and back.params == r.params and back.drive == "ac"
+    np.testing.assert_array_equal(back["wear_index"], r["wear_index"])
+    assert json.loads((tmp_path / "run" / "summary.json").read_text()) == json.loads(
+        json.dumps(r.summary()))
+    lines = (tmp_path / "run" / "phases.csv").read_text().splitlines()
+    assert len(lines) == 1 + 3 * 6
+
+
+def test_failed_write_leaves_no_file(tmp_path, monkeypatch):
+    t, series = _synthetic(501)
+    r = Results(t, series, scenario("dry-wet"), params=P)
+    monkeypatch.setattr(Results, "phase_csv", lambda self: 1 / 0)
+    with pytest.raises(ZeroDivisionError):
+        r.save(tmp_path / "run")
+    assert not (tmp_path / "run").exists() or not any((tmp_path / "run").iterdir())
