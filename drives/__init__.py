@@ -1,0 +1,32 @@
+"""drives: traction motors, inverters, controllers, notch envelope and creep control.
+
+Pure numpy/scipy (python-control for linearisation); knows nothing of Exudyn or ``contact``.
+SI units throughout; every parameter carries its unit and source (``params.describe()``).
+Both drives share the interface of ``TractionDrive``: inputs (torque reference, motor speed,
+DC-link voltage), ``initial_state``, ``derivatives(t, x, u)``, ``outputs``, ``torque(x)`` and
+``linearize``.
+"""
+from drives.ac_drive import ACDrive
+from drives.base import TractionDrive
+from drives.dc_drive import (CurrentRegulatorGains, DCDrive, DCDriveParameters,
+                             design_current_regulator)
+from drives.creep_control import CreepController, CreepControllerParameters, creep
+from drives.dc_motor import DCMotor, DCMotorParameters
+from drives.envelope import (TRACTIVE_EFFORT_RATE, EnvelopeParameters, RampLimiter, axle_torque,
+                             check_notch, motor_torque, tractive_effort)
+from drives.foc import FieldOrientedController, FOCGains, FOCParameters, design_current_loops
+from drives.induction_motor import (InductionMotor, InductionMotorParameters, RatedPoint,
+                                    SteadyState, breakdown, equivalent_circuit_torque,
+                                    rated_point, steady_state)
+from drives.inverter import FIDELITIES, Inverter, InverterParameters, voltage_limit
+
+__all__ = [
+    "ACDrive", "CreepController", "CreepControllerParameters", "EnvelopeParameters",
+    "RampLimiter", "TRACTIVE_EFFORT_RATE", "axle_torque", "check_notch", "creep",
+    "motor_torque", "tractive_effort", "CurrentRegulatorGains", "DCDrive", "DCDriveParameters", "DCMotor",
+    "DCMotorParameters", "FIDELITIES", "FOCGains", "FOCParameters", "FieldOrientedController",
+    "InductionMotor", "InductionMotorParameters", "Inverter", "InverterParameters", "RatedPoint",
+    "SteadyState", "TractionDrive", "breakdown", "design_current_loops",
+    "design_current_regulator", "equivalent_circuit_torque", "rated_point", "steady_state",
+    "voltage_limit",
+]

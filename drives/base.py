@@ -1,0 +1,86 @@
+"""The common interface of a traction drive: a state-space block the locomotive integrates.
+
+Every drive takes the same inputs ``u = (torque_reference [N m], motor_angular_speed [rad/s],
+dc_link_voltage [V])`` and reports its air-gap torque with ``torque(x)``. The motor speed is an
+input: the mechanics (wheelset, gear, contact) belong to the locomotive model.
+
+Example
+-------
+>>> import numpy as np
+>>> from drives import DCDrive
+>>> drive = DCDrive()
+>>> x0 = drive.initial_state(2000.0, 130.0)
+>>> u = np.array([2000.0, 130.0, drive.nominal_dc_link_voltage])
+>>> bool(np.allclose(drive.derivatives(0.0, x0, u), 0.0, atol=1e-6))
+True
+>>> sys = drive.linearize(2000.0, 130.0)
+>>> sys.nstates == len(drive.state_names)
+True
+"""
+from __future__ import annotations
+
+import numpy as np
+
+INPUT_NAMES = ("torque_reference", "motor_angular_speed", "dc_link_voltage")
+
+
+class TractionDrive:
+    """Base class: named states, inputs and outputs; ``derivatives(t, x, u)`` and ``outputs``.
+
+    Subclasses set ``state_names``, ``output_names`` and ``nominal_dc_link_voltage`` and
+    implement ``derivatives``, ``outputs``, ``torque`` and ``initial_state``.
+    """
+
+    input_names: tuple[str, ...] = INPUT_NAMES
+    state_names: tuple[str, ...] = ()
+    output_names: tuple[str, ...] = ()
+    nominal_dc_link_voltage: float = float("nan")
+
+    def derivatives(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def outputs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def torque(self, x: np.ndarray) -> float:
+        raise NotImplementedError
+
+    def initial_state(self, torque: float, motor_speed: float,
+                      dc_link_voltage: float | None = None) -> np.ndarray:
+        raise NotImplementedError
+
+    def _linearizable(self) -> None:
+        """Raise if this drive cannot be linearised (e.g. a switching inverter)."""
+
+    def linearize(self, torque: float, motor_speed: float, dc_link_voltage: float | None = None,
+                  step: float = 1e-6):
+        """Linearise about the steady state for ``torque`` [N m] at ``motor_speed`` [rad/s].
+
+        Central finite differences with a relative step ``step``. Returns a
+        ``control.StateSpace`` with the drive's state, input and output names.
+        """
+        import control
+
+        self._linearizable()
+        vdc = self.nominal_dc_link_voltage if dc_link_voltage is None else dc_link_voltage
+        x0 = self.initial_state(torque, motor_speed, vdc)
+        u0 = np.array([torque, motor_speed, vdc], dtype=float)
+
+        def jac(fun, z0, n_out):
+            out = np.zeros((n_out, len(z0)))
+            for j in range(len(z0)):
+                h = step * max(1.0, abs(z0[j]))
+                zp, zm = z0.copy(), z0.copy()
+                zp[j] += h
+                zm[j] -= h
+                out[:, j] = (fun(zp) - fun(zm)) / (2 * h)
+            return out
+
+        nx, ny = len(x0), len(self.output_names)
+        a = jac(lambda x: self.derivatives(0.0, x, u0), x0, nx)
+        b = jac(lambda u: self.derivatives(0.0, x0, u), u0, nx)
+        c = jac(lambda x: self.outputs(0.0, x, u0), x0, ny)
+        d = jac(lambda u: self.outputs(0.0, x0, u), u0, ny)
+        return control.ss(a, b, c, d, states=list(self.state_names),
+                          inputs=list(self.input_names), outputs=list(self.output_names),
+                          name=type(self).__name__)

@@ -1,0 +1,103 @@
+"""Per-axle creep (wheel-slip) controller, discrete time, shared by the DC and AC drives.
+
+Creep ``(omega_w R - v) / max(|v|, speed_floor)``. Each sample (period ``dt``, e.g. 1 ms,
+zero-order hold between samples), with the excess e = |creep| - threshold:
+
+* a PI on the excess gives the raw cut fraction ``kp e + I``, ``I += ki e dt``
+  (I clamped to [0, 1], raw cut clipped to [0, 1]);
+* the applied cut may rise at once but falls by at most ``restore_rate`` per second, so the
+  torque returns at that limited rate when adhesion comes back.
+
+The command is ``torque_request x (1 - cut)``. With no cut pending, e < 0 keeps the raw cut
+at zero: normal micro-slip below the threshold passes unchanged. While a cut is pending the PI
+acts both ways and holds the creep at the threshold where the adhesion curve allows it (on a
+steeply falling curve the rate-limited restoring makes it cycle between the stable side and
+the threshold instead, as real wheel-slip control does).
+
+Tuning rule: a cut changes the creep at the rate g = R T_req / (J v) per unit cut (wheel
+radius R, request T_req at the wheel, wheelset inertia J, speed v), so the loop is
+``s^2 + g kp s + g ki``: wn = sqrt(g ki), zeta = g kp / (2 wn). The defaults (kp = 20,
+ki = 200 /s) give wn = 14 rad/s and zeta = 0.7 at g = 1 /s (33 kN m at the wheel, 12.5 m/s,
+J = 1351 kg m^2 from the paper's Table 1); g grows as speed falls (more damping).
+The DC drive takes the command as its torque (current) reference, the AC drive as its FOC
+torque reference: the same logic for both.
+
+Example
+-------
+>>> c = CreepController()
+>>> c.step(1e-3, 0.01, 1000.0)
+1000.0
+>>> c.step(1e-3, 0.06, 1000.0) < 1000.0
+True
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from drives._parameters import Parameters, param
+
+
+def creep(wheel_angular_speed, wheel_radius: float, speed, speed_floor: float = 0.5):
+    """Longitudinal creep [1]: (omega_w R - v) / max(|v|, speed_floor), regularised near v = 0.
+
+    Example
+    -------
+    >>> round(creep(25.0, 0.5, 12.0), 4)
+    0.0417
+    """
+    v = np.asarray(speed, dtype=float)
+    out = (np.asarray(wheel_angular_speed) * wheel_radius - v) / np.maximum(np.abs(v), speed_floor)
+    return float(out) if np.ndim(out) == 0 else out
+
+
+@dataclass(frozen=True)
+class CreepControllerParameters(Parameters):
+    """Creep controller settings."""
+
+    threshold: float = param(0.04, "1", "paper Table 1 (creep threshold 4 %)", 0.0, 1.0)
+    proportional_gain: float = param(
+        20.0, "1", "assumed: tuning rule above (zeta 0.7 at g = 1 /s); 1 % creep over the "
+        "threshold cuts 20 % of the torque at once", 0.0, 1e4, closed=True)
+    integral_gain: float = param(
+        200.0, "1/s", "assumed: tuning rule above (wn = 14 rad/s at g = 1 /s)", 0.0, 1e6)
+    restore_rate: float = param(
+        0.2, "1/s", "assumed: full torque restored in 5 s, the order of the paper's ~10 s DC "
+        "settling after a friction change", 0.0, 1e3)
+    sample_period: float = param(1e-3, "s", "assumed: 1 kHz control sampling of a traction drive",
+                                 0.0, 1.0)
+    speed_floor: float = param(0.5, "m/s", "assumed: creep regularisation below 0.5 m/s", 0.0,
+                               100.0)
+
+
+class CreepController:
+    """Discrete creep controller with explicit state; call ``step`` once per sample.
+
+    Attributes
+    ----------
+    integral : float
+        Integral part of the cut fraction, in [0, 1].
+    cut : float
+        Cut fraction applied at the last step, in [0, 1].
+    """
+
+    def __init__(self, params: CreepControllerParameters | None = None):
+        self.params = CreepControllerParameters() if params is None else params
+        self.reset()
+
+    def reset(self) -> None:
+        """No cut pending."""
+        self.integral = 0.0
+        self.cut = 0.0
+
+    def step(self, dt: float, creep: float, torque_request: float) -> float:
+        """Advance one sample of length ``dt`` [s]; return the torque command [N m]."""
+        if not dt > 0:
+            raise ValueError(f"dt = {dt!r} s is outside the allowed range (0, inf)")
+        p = self.params
+        excess = abs(creep) - p.threshold
+        self.integral = min(max(self.integral + p.integral_gain * excess * dt, 0.0), 1.0)
+        raw = min(max(p.proportional_gain * excess + self.integral, 0.0), 1.0)
+        self.cut = max(raw, self.cut - p.restore_rate * dt)
+        return torque_request * (1.0 - self.cut)

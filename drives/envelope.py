@@ -1,0 +1,162 @@
+"""The notch traction envelope of the GT46C-ACe and the ramp limit on tractive-effort changes.
+
+Notch 8 (public data: starting effort 600 kN, continuous 520 kN, 3207 kW net traction
+power, 115 km/h), tractive effort TE(v) for the whole locomotive:
+
+* 0 <= v <= 10 km/h: 600 kN (short-time starting effort; the 10 km/h is assumed);
+* 10 km/h to the corner speed v_c = P / 520 kN = 22.2 km/h: linear taper 600 -> 520 kN;
+* v_c to 115 km/h: constant power, TE = P / v (3207 kW at the rail);
+* above 115 km/h: linear fade to zero over ``fade_speed`` (assumed 1 m/s, keeps TE continuous).
+
+Notch n (0-8, assumed scaling, stated here because no public notch table is used): the power
+is ``(n/8)**notch_power_exponent`` (default 2) of the notch-8 power and the low-speed effort
+limit scales as n/8, so TE_n(v) = min((n/8) TE_8,low(v), (n/8)^2 P / v).
+
+Per axle: axle torque at the wheel = TE/6 x wheel radius (0.508 m); motor torque = axle
+torque / gear ratio (90/17, lossless gear assumed).
+
+Example
+-------
+>>> round(tractive_effort(0.0) / 1e3), round(tractive_effort(12.5) * 12.5 / 1e3)
+(600, 3207)
+>>> round(axle_torque(12.5))
+21722
+>>> tractive_effort(5.0, notch=9)
+Traceback (most recent call last):
+...
+ValueError: notch = 9 is outside the allowed range: integers 0-8
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from drives._parameters import Parameters, param
+
+PUBLIC = "public data: GT46C-ACe "
+NOTCHES = tuple(range(9))
+
+
+@dataclass(frozen=True)
+class EnvelopeParameters(Parameters):
+    """Notch-8 envelope and per-axle conversion, SI units."""
+
+    starting_tractive_effort: float = param(600e3, "N", PUBLIC + "starting tractive effort", 0.0, 1e7)
+    continuous_tractive_effort: float = param(520e3, "N", PUBLIC + "continuous tractive effort",
+                                              0.0, 1e7)
+    rail_power: float = param(3207e3, "W", PUBLIC + "net traction power (3356 kW gross)", 0.0, 1e8)
+    max_speed: float = param(115 / 3.6, "m/s", PUBLIC + "maximum speed 115 km/h", 0.0, 200.0)
+    starting_effort_speed: float = param(
+        10 / 3.6, "m/s", "assumed: the starting effort is a short-time rating held to 10 km/h, "
+        "then tapered to the continuous effort at the constant-power corner", 0.0, 200.0)
+    fade_speed: float = param(1.0, "m/s", "assumed: TE fades to zero over 1 m/s above max_speed",
+                              0.0, 100.0)
+    notch_power_exponent: float = param(
+        2.0, "1", "assumed: notch n gives (n/8)^exponent of full power (no public notch table)",
+        0.0, 10.0)
+    axle_count: int = param(6, "1", PUBLIC + "Co-Co, all six axles driven", 0, 24)
+    wheel_radius: float = param(0.508, "m", "paper Table 1 (wheel diameter 1.016 m)", 0.0, 2.0)
+    gear_ratio: float = param(90 / 17, "1", "paper Table 1 (gear ratio 17/90, motor:axle 90/17)",
+                              0.0, 100.0)
+
+    def _check(self) -> None:
+        if self.continuous_tractive_effort > self.starting_tractive_effort:
+            raise ValueError("EnvelopeParameters.continuous_tractive_effort must be <= "
+                             "starting_tractive_effort")
+        if self.starting_effort_speed >= self.corner_speed:
+            raise ValueError(f"EnvelopeParameters.starting_effort_speed must be below the corner "
+                             f"speed rail_power/continuous_tractive_effort = {self.corner_speed:.3f} m/s")
+
+    @property
+    def corner_speed(self) -> float:
+        """Start of the constant-power range, rail_power / continuous effort [m/s]."""
+        return self.rail_power / self.continuous_tractive_effort
+
+
+def check_notch(notch) -> int:
+    """Return ``notch`` as int, or raise ValueError naming the allowed range 0-8."""
+    if isinstance(notch, bool) or not isinstance(notch, (int, float, np.integer, np.floating)):
+        raise TypeError(f"notch must be an integer 0-8, got {notch!r}")
+    if not float(notch).is_integer() or int(notch) not in NOTCHES:
+        raise ValueError(f"notch = {notch!r} is outside the allowed range: integers 0-8")
+    return int(notch)
+
+
+def tractive_effort(speed, notch: int = 8, params: EnvelopeParameters | None = None):
+    """Maximum tractive effort of the locomotive [N] at ``speed`` [m/s] (|speed| used).
+
+    Parameters
+    ----------
+    speed : float or array
+        Vehicle speed [m/s].
+    notch : int
+        Throttle notch, 0-8.
+    params : EnvelopeParameters, optional
+
+    Returns
+    -------
+    float or ndarray
+        Tractive effort [N], non-increasing with speed.
+    """
+    p = EnvelopeParameters() if params is None else params
+    fraction = check_notch(notch) / 8
+    v = np.abs(np.asarray(speed, dtype=float))
+    taper = np.interp(v, [p.starting_effort_speed, p.corner_speed],
+                      [p.starting_tractive_effort, p.continuous_tractive_effort])
+    power = fraction ** p.notch_power_exponent * p.rail_power
+    with np.errstate(divide="ignore"):
+        te = np.minimum(fraction * taper, np.where(v > 0, power / np.maximum(v, 1e-300), np.inf))
+    te = te * np.clip(1.0 - (v - p.max_speed) / p.fade_speed, 0.0, 1.0)
+    return float(te) if np.ndim(te) == 0 else te
+
+
+def axle_torque(speed, notch: int = 8, params: EnvelopeParameters | None = None):
+    """Torque request per axle at the wheel, TE / axle_count x wheel_radius [N m]."""
+    p = EnvelopeParameters() if params is None else params
+    return tractive_effort(speed, notch, p) / p.axle_count * p.wheel_radius
+
+
+def motor_torque(speed, notch: int = 8, params: EnvelopeParameters | None = None):
+    """Torque request per traction motor, axle torque / gear ratio [N m] (lossless gear)."""
+    p = EnvelopeParameters() if params is None else params
+    return axle_torque(speed, notch, p) / p.gear_ratio
+
+
+class RampLimiter:
+    """Discrete rate limit on a request (e.g. tractive effort after a notch change).
+
+    Parameters
+    ----------
+    rate : float
+        Largest change per second (units of the request per s). The default for tractive
+        effort, ``TRACTIVE_EFFORT_RATE`` = 30 kN/s (0 -> 600 kN in 20 s), is assumed: diesel
+        engine loading from idle to notch 8 takes of the order of 20 s.
+    value : float
+        Initial output.
+
+    Example
+    -------
+    >>> ramp = RampLimiter(TRACTIVE_EFFORT_RATE)
+    >>> [round(ramp.step(1.0, 600e3)) for _ in range(3)]
+    [30000, 60000, 90000]
+    """
+
+    def __init__(self, rate: float, value: float = 0.0):
+        if not rate > 0:
+            raise ValueError(f"rate = {rate!r} is outside the allowed range (0, inf)")
+        self.rate = rate
+        self.reset(value)
+
+    def reset(self, value: float = 0.0) -> None:
+        """Set the output to ``value``."""
+        self.value = float(value)
+
+    def step(self, dt: float, target: float) -> float:
+        """Move towards ``target`` by at most rate x dt; return the new output."""
+        limit = self.rate * dt
+        self.value += min(max(target - self.value, -limit), limit)
+        return self.value
+
+
+TRACTIVE_EFFORT_RATE = 30e3  # N/s, assumed (see RampLimiter)

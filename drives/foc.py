@@ -1,0 +1,167 @@
+"""Indirect rotor-flux-oriented control (FOC) of the induction motor: torque in, voltages out.
+
+Works in the frame aligned with the reference rotor flux, turning at w_e = p w_m + w_sl
+(the field angle theta = integral of w_e is a controller state). Per sample of the inputs:
+
+* flux reference psi*(w_m) = the rated rotor flux (equivalent circuit) up to the speed where
+  the constant-power torque P_rated/w_m no longer fits ``voltage_margin`` of the inverter's
+  linear range at the nominal DC link; above it, the flux that just fits, from the lossless
+  steady state |v|^2 = w_e^2 [(Ls psi/Lm)^2 + (sigma Ls Te/(k_t psi))^2] with w_e ~ p w_m
+  (the breakdown flux if no flux fits). It depends on speed only, so it changes slowly;
+* i_d* = psi*/Lm; i_q* = Te*/(3/2 p Lm/Lr psi*), clipped so |i*| <= ``max_current``;
+* slip frequency w_sl = (Rr/Lr) i_q/i_d* with the measured i_q (current model with the
+  flux at its reference): with exact parameters the orientation then stays exact through
+  current transients, where the slip from i_q* would leave a flux-angle error decaying with
+  the rotor time constant Lr/Rr (1.2 s here);
+* PI current loops with decoupling feed-forward
+  v_d = PI(e_d) - w_e sigma Ls i_q - (Lm Rr/Lr^2) psi*, v_q = PI(e_q) + w_e sigma Ls i_d
+  + p w_m (Lm/Lr) psi*, limited to the circle V_dc/sqrt(3) (SVPWM linear range) with the
+  d axis first (the flux is protected, v_q gets what is left) and back-calculation
+  anti-windup on both integrators, tracking time Tt = Ti = sigma Ls/R_sigma (the PI's
+  integral time: the integrator relaxes towards the value the limit voltage needs).
+
+Tuning rule (pole-zero cancellation): with the flux oriented and the cross terms fed forward
+each current axis is the plant 1/(sigma Ls s + R_sigma), R_sigma = Rs + Rr Lm^2/Lr^2; the PI
+``kp = wc sigma Ls``, ``ki = wc R_sigma`` makes each loop ``wc/(s + wc)``. The torque at
+constant flux follows i_q, so a torque step settles like a first-order lag of time constant
+1/wc (default wc = 2 pi 100 Hz: 1.59 ms, 2 % settling 6.2 ms).
+
+Example
+-------
+>>> import numpy as np
+>>> foc = FieldOrientedController()
+>>> round(foc.flux_reference(100.0), 2)
+5.84
+>>> round(foc.current_references(4000.0, 100.0)[1], 1)
+236.1
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from drives._parameters import Parameters, param
+from drives.induction_motor import InductionMotorParameters, rated_point
+from drives.inverter import voltage_limit
+
+
+@dataclass(frozen=True)
+class FOCParameters(Parameters):
+    """Field-oriented controller settings, SI units."""
+
+    current_bandwidth: float = param(
+        2 * math.pi * 100.0, "rad/s", "assumed: about 1/10 of the 1 kHz switching frequency",
+        0.0, 1e6)
+    max_current: float = param(
+        600.0, "A", "assumed: short-time stator current limit (phase peak), 2.35 x rated 255 A "
+        "peak; the 600 kN starting effort needs 571 A peak (9.6 kN m per motor)", 0.0, 1e6)
+    flux_fraction: float = param(
+        1.0, "1", "assumed: rotor-flux reference as a fraction of the rated flux", 0.0, 2.0)
+    voltage_margin: float = param(
+        0.95, "1", "assumed: the steady state uses at most 95 % of the linear range, leaving "
+        "headroom for the current loops", 0.0, 1.0, closed=True)
+
+
+@dataclass(frozen=True)
+class FOCGains:
+    """PI gains of each current axis: ``kp`` [V/A], ``ki`` [V/(A s)], ``tracking_time`` [s]."""
+
+    kp: float
+    ki: float
+    tracking_time: float
+
+
+def design_current_loops(motor: InductionMotorParameters, bandwidth: float) -> FOCGains:
+    """``kp = wc sigma Ls``, ``ki = wc R_sigma``, ``Tt = kp/ki`` (pole-zero cancellation).
+
+    Example
+    -------
+    >>> g = design_current_loops(InductionMotorParameters(), 1000.0)
+    >>> round(g.kp, 3), round(g.ki, 1)
+    (4.663, 121.0)
+    """
+    if not bandwidth > 0:
+        raise ValueError(f"bandwidth = {bandwidth!r} rad/s is outside the allowed range (0, inf)")
+    m = motor
+    r_sigma = m.stator_resistance + m.rotor_resistance * (m.magnetizing_inductance
+                                                          / m.rotor_inductance) ** 2
+    return FOCGains(bandwidth * m.leakage_factor * m.stator_inductance, bandwidth * r_sigma,
+                    m.leakage_factor * m.stator_inductance / r_sigma)
+
+
+class FieldOrientedController:
+    """Indirect rotor-flux-oriented controller as a state-space block.
+
+    States ``("current_integrator_d", "current_integrator_q", "field_angle")`` [V, V, rad];
+    inputs ``("torque_reference", "motor_angular_speed", "stator_current_d",
+    "stator_current_q", "dc_link_voltage")`` (currents in the controller frame);
+    outputs ``("voltage_reference_d", "voltage_reference_q", "frame_angular_speed")``.
+    """
+
+    state_names = ("current_integrator_d", "current_integrator_q", "field_angle")
+    input_names = ("torque_reference", "motor_angular_speed", "stator_current_d",
+                   "stator_current_q", "dc_link_voltage")
+    output_names = ("voltage_reference_d", "voltage_reference_q", "frame_angular_speed")
+
+    def __init__(self, motor: InductionMotorParameters | None = None,
+                 params: FOCParameters | None = None, dc_link_voltage: float = 3000.0):
+        self.motor = m = InductionMotorParameters() if motor is None else motor
+        self.params = FOCParameters() if params is None else params
+        self.gains = design_current_loops(m, self.params.current_bandwidth)
+        self.rated_flux = rated_point(m).rotor_flux
+        self.dc_link_voltage = dc_link_voltage
+        self._sls = m.leakage_factor * m.stator_inductance
+        self._r_sigma = self.gains.ki / self.params.current_bandwidth
+
+    def flux_reference(self, motor_speed: float) -> float:
+        """Rotor-flux reference [Wb] at ``motor_speed`` [rad/s] (field weakening, see module)."""
+        m, p = self.motor, self.params
+        w_e = m.pole_pairs * max(abs(motor_speed), 1e-9)
+        v2 = (p.voltage_margin * voltage_limit(self.dc_link_voltage) / w_e) ** 2
+        a = (m.stator_inductance / m.magnetizing_inductance) ** 2
+        b = (self._sls * m.rated_power / max(abs(motor_speed), 1e-9) / m.torque_constant) ** 2
+        disc = v2 * v2 - 4 * a * b
+        fitting = math.sqrt((v2 + math.sqrt(disc)) / (2 * a) if disc > 0 else v2 / (2 * a))
+        return p.flux_fraction * min(self.rated_flux, fitting)
+
+    def current_references(self, torque_reference: float, motor_speed: float) -> tuple[float, float, float]:
+        """(i_d* [A], i_q* [A], psi* [Wb]) for a torque reference [N m] at a speed [rad/s]."""
+        psi = self.flux_reference(motor_speed)
+        i_d = psi / self.motor.magnetizing_inductance
+        i_q_max = math.sqrt(max(self.params.max_current ** 2 - i_d ** 2, 0.0))
+        i_q = min(max(torque_reference / (self.motor.torque_constant * psi), -i_q_max), i_q_max)
+        return i_d, i_q, psi
+
+    def _control(self, x, u):
+        m, g = self.motor, self.gains
+        i_d_ref, i_q_ref, psi = self.current_references(u[0], u[1])
+        w_r = m.pole_pairs * u[1]
+        w_e = w_r + (m.rotor_resistance / m.rotor_inductance) * u[3] / i_d_ref
+        k = m.magnetizing_inductance / m.rotor_inductance
+        e_d, e_q = i_d_ref - u[2], i_q_ref - u[3]
+        ud = g.kp * e_d + x[0] - w_e * self._sls * u[3] - k * m.rotor_resistance / m.rotor_inductance * psi
+        uq = g.kp * e_q + x[1] + w_e * self._sls * u[2] + w_r * k * psi
+        limit = voltage_limit(u[4])
+        vd = min(max(ud, -limit), limit)
+        vq_max = math.sqrt(max(limit ** 2 - vd ** 2, 0.0))
+        return (e_d, e_q), (ud, uq), (vd, min(max(uq, -vq_max), vq_max)), w_e
+
+    def derivatives(self, t: float, x, u) -> np.ndarray:
+        """d/dt of (integrator d, integrator q [V/s], field angle [rad/s])."""
+        (e_d, e_q), (ud, uq), (vd, vq), w_e = self._control(x, u)
+        g = self.gains
+        return np.array([g.ki * e_d + (vd - ud) / g.tracking_time,
+                         g.ki * e_q + (vq - uq) / g.tracking_time, w_e])
+
+    def outputs(self, t: float, x, u) -> np.ndarray:
+        """(v_d* [V], v_q* [V], w_e [rad/s]) in the controller frame."""
+        _, _, (vd, vq), w_e = self._control(x, u)
+        return np.array([vd, vq, w_e])
+
+    def steady_state(self, torque: float, motor_speed: float) -> tuple[np.ndarray, np.ndarray]:
+        """(motor state, controller state) in steady state with the flux established."""
+        i_d, i_q, psi = self.current_references(torque, motor_speed)
+        return (np.array([i_d, i_q, psi, 0.0]),
+                np.array([self._r_sigma * i_d, self._r_sigma * i_q, 0.0]))

@@ -1,0 +1,281 @@
+"""Squirrel-cage induction traction motor: dq model and steady-state equivalent circuit.
+
+Dynamic model in a dq frame turning at ``frame_angular_speed`` w_k (electrical rad/s; 0 gives
+the stationary alpha-beta frame), amplitude-invariant (dq values are phase peak values),
+states stator current i_s and rotor flux psi_r (as gym-electric-motor's SCIM), complex form::
+
+    sigma Ls di_s/dt = v_s - R_sigma i_s - j w_k sigma Ls i_s + (Lm Rr / Lr^2) psi_r
+                       - j w_r (Lm / Lr) psi_r
+    dpsi_r/dt        = -(Rr / Lr) psi_r + (Rr Lm / Lr) i_s - j (w_k - w_r) psi_r
+    Te               = 3/2 p (Lm / Lr) (psi_rd i_sq - psi_rq i_sd)
+
+with Ls = Lls + Lm, Lr = Llr + Lm, sigma = 1 - Lm^2/(Ls Lr), R_sigma = Rs + Rr Lm^2/Lr^2,
+w_r = p w_m the electrical rotor speed. The steady-state per-phase equivalent circuit (rms)
+is Rs + j Xls in series with j Xm parallel to (Rr/s + j Xlr).
+
+Parameter set (``InductionMotorParameters()``): ILLUSTRATIVE, not the Siemens 1TB2630 (no
+public equivalent-circuit data exists). 4 poles, 2000 V line, 42 Hz rated, chosen so the
+equivalent circuit gives 535 kW at the paper's 45 km/h (about 1245 rpm). Per unit of the rated
+impedance V_ph / I_rated = 6.40 ohm: Rs = Rr = 0.0098, Xls = Xlr = 0.098, Xm = 2.93 (MODEL.md
+section 4 textbook ranges). The equivalent circuit gives at the rated point: torque 4094 N m,
+1248 rpm, slip 0.95 %, current 180.5 A rms, power factor 0.874, efficiency 97.9 % (copper
+losses only), breakdown torque 11.0 kN m = 2.69 x rated at slip 5.1 %; rotor flux 5.84 Wb (peak).
+
+Example
+-------
+>>> from drives.induction_motor import InductionMotorParameters, rated_point
+>>> r = rated_point(InductionMotorParameters())
+>>> round(r.torque), round(100 * r.slip, 2), round(r.current, 1), round(r.power_factor, 3)
+(4094, 0.95, 180.5, 0.874)
+>>> round(r.breakdown_torque / r.torque, 2)
+2.69
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from drives._parameters import Parameters, param
+
+ILLUSTRATIVE = "illustrative: "
+
+
+@dataclass(frozen=True)
+class InductionMotorParameters(Parameters):
+    """Squirrel-cage induction motor (one per axle), SI units, per-phase star equivalent."""
+
+    pole_pairs: int = param(2, "1", ILLUSTRATIVE + "4 poles, usual for traction (MODEL.md 4)",
+                            1, 6, closed=True)
+    stator_resistance: float = param(
+        0.0625, "ohm", ILLUSTRATIVE + "0.0098 p.u. (textbook 0.005-0.02)", 0.0, 100.0)
+    rotor_resistance: float = param(
+        0.0625, "ohm", ILLUSTRATIVE + "0.0098 p.u., referred to the stator (textbook 0.005-0.02)",
+        0.0, 100.0)
+    stator_leakage_inductance: float = param(
+        2.37e-3, "H", ILLUSTRATIVE + "Xls = 0.625 ohm at 42 Hz = 0.098 p.u. (textbook 0.08-0.15)",
+        0.0, 1.0)
+    rotor_leakage_inductance: float = param(
+        2.37e-3, "H", ILLUSTRATIVE + "Xlr = 0.625 ohm at 42 Hz = 0.098 p.u. (textbook 0.08-0.15)",
+        0.0, 1.0)
+    magnetizing_inductance: float = param(
+        71.0e-3, "H", ILLUSTRATIVE + "Xm = 18.7 ohm at 42 Hz = 2.93 p.u. (textbook 2.5-4)",
+        0.0, 10.0)
+    rated_voltage: float = param(
+        2000.0, "V", ILLUSTRATIVE + "line-to-line rms; inside a 3000 V DC link's SVPWM linear "
+        "range (1633 V phase peak < 3000/sqrt(3) = 1732 V)", 0.0, 1e5)
+    rated_frequency: float = param(
+        42.0, "Hz", ILLUSTRATIVE + "synchronous 1260 rpm, just above 45 km/h = 1245 rpm", 0.0, 1e3)
+    rated_power: float = param(
+        535e3, "W", "public data: 3207 kW net traction / 6 motors (GT46C-ACe, 1TB2630 ~535 kW)",
+        0.0, 1e8)
+
+    def _check(self) -> None:
+        if int(self.pole_pairs) != self.pole_pairs:
+            raise ValueError(f"InductionMotorParameters.pole_pairs = {self.pole_pairs!r} must be "
+                             "an integer in [1, 6]")
+
+    @property
+    def stator_inductance(self) -> float:
+        """Ls = Lls + Lm [H]."""
+        return self.stator_leakage_inductance + self.magnetizing_inductance
+
+    @property
+    def rotor_inductance(self) -> float:
+        """Lr = Llr + Lm [H]."""
+        return self.rotor_leakage_inductance + self.magnetizing_inductance
+
+    @property
+    def leakage_factor(self) -> float:
+        """sigma = 1 - Lm^2 / (Ls Lr) [1]."""
+        return 1.0 - self.magnetizing_inductance ** 2 / (self.stator_inductance * self.rotor_inductance)
+
+    @property
+    def rotor_time_constant(self) -> float:
+        """Lr / Rr [s]."""
+        return self.rotor_inductance / self.rotor_resistance
+
+    @property
+    def torque_constant(self) -> float:
+        """3/2 p Lm / Lr: torque = torque_constant * psi_r * i_sq [N m/(Wb A)]."""
+        return 1.5 * self.pole_pairs * self.magnetizing_inductance / self.rotor_inductance
+
+
+@dataclass(frozen=True)
+class SteadyState:
+    """An equivalent-circuit operating point (currents rms per phase; flux peak, dq)."""
+
+    slip: float                 #: 1
+    speed: float                #: motor angular speed [rad/s]
+    torque: float               #: [N m]
+    current: float              #: stator current [A rms]
+    power_factor: float         #: [1]
+    air_gap_power: float        #: [W]
+    mechanical_power: float     #: [W]
+    input_power: float          #: [W]
+    rotor_flux: float           #: rotor flux linkage amplitude [Wb]
+
+
+@dataclass(frozen=True)
+class RatedPoint(SteadyState):
+    """The rated point and the breakdown torque at rated voltage and frequency."""
+
+    breakdown_torque: float = float("nan")  #: [N m]
+    breakdown_slip: float = float("nan")    #: [1]
+
+    @property
+    def efficiency(self) -> float:
+        """Mechanical / electrical input power (copper losses only) [1]."""
+        return self.mechanical_power / self.input_power
+
+
+def _supply(p: InductionMotorParameters, voltage, frequency):
+    v = p.rated_voltage if voltage is None else voltage
+    f = p.rated_frequency if frequency is None else frequency
+    return v / math.sqrt(3.0), 2 * math.pi * f
+
+
+def steady_state(p: InductionMotorParameters, slip, voltage: float | None = None,
+                 frequency: float | None = None) -> SteadyState:
+    """Solve the equivalent circuit at ``slip`` (scalar or array; nonzero).
+
+    Parameters
+    ----------
+    p : InductionMotorParameters
+    slip : float or array
+        (w_e - p w_m) / w_e [1]; negative is generating.
+    voltage : float, optional
+        Line-to-line rms supply voltage [V] (default: rated).
+    frequency : float, optional
+        Supply frequency [Hz] (default: rated).
+
+    Returns
+    -------
+    SteadyState
+
+    Example
+    -------
+    >>> s = steady_state(InductionMotorParameters(), 0.02)
+    >>> round(float(s.torque)), round(float(s.mechanical_power / s.air_gap_power), 2)
+    (7615, 0.98)
+    """
+    vph, we = _supply(p, voltage, frequency)
+    s = np.asarray(slip, dtype=float)
+    zr = p.rotor_resistance / s + 1j * we * p.rotor_leakage_inductance
+    zm = 1j * we * p.magnetizing_inductance
+    zpar = zm * zr / (zm + zr)
+    current = vph / (p.stator_resistance + 1j * we * p.stator_leakage_inductance + zpar)
+    rotor_current = current * zpar / zr
+    air_gap = 3 * np.abs(rotor_current) ** 2 * p.rotor_resistance / s
+    return SteadyState(
+        slip=s, speed=(1 - s) * we / p.pole_pairs, torque=air_gap * p.pole_pairs / we,
+        current=np.abs(current), power_factor=np.cos(np.angle(current)), air_gap_power=air_gap,
+        mechanical_power=(1 - s) * air_gap, input_power=3 * vph * np.real(current),
+        rotor_flux=math.sqrt(2) * np.abs(rotor_current) * p.rotor_resistance / (np.abs(s) * we))
+
+
+def equivalent_circuit_torque(p: InductionMotorParameters, slip, voltage: float | None = None,
+                              frequency: float | None = None):
+    """Steady-state air-gap torque [N m] at ``slip`` (see ``steady_state``).
+
+    Example
+    -------
+    >>> round(float(equivalent_circuit_torque(InductionMotorParameters(), 0.01)))
+    4295
+    """
+    return steady_state(p, slip, voltage, frequency).torque
+
+
+def breakdown(p: InductionMotorParameters, voltage: float | None = None,
+              frequency: float | None = None) -> tuple[float, float]:
+    """(breakdown torque [N m], breakdown slip [1]) in motoring, from the Thevenin equivalent.
+
+    Example
+    -------
+    >>> torque, slip = breakdown(InductionMotorParameters())
+    >>> round(torque), round(slip, 4)
+    (10997, 0.0507)
+    """
+    vph, we = _supply(p, voltage, frequency)
+    zm = 1j * we * p.magnetizing_inductance
+    zs = p.stator_resistance + 1j * we * p.stator_leakage_inductance
+    vth, zth = vph * zm / (zs + zm), zs * zm / (zs + zm)
+    root = math.hypot(zth.real, zth.imag + we * p.rotor_leakage_inductance)
+    torque = 3 * abs(vth) ** 2 * p.pole_pairs / (we * 2 * (zth.real + root))
+    return torque, p.rotor_resistance / root
+
+
+def rated_point(p: InductionMotorParameters) -> RatedPoint:
+    """The rated point as the equivalent circuit gives it.
+
+    Rated voltage and frequency; the slip (below breakdown) where the shaft power equals
+    ``rated_power``. Raises ValueError if the machine cannot deliver that power.
+
+    Example
+    -------
+    >>> r = rated_point(InductionMotorParameters())
+    >>> round(r.speed * 30 / 3.14159265), round(r.efficiency, 3), round(r.rotor_flux, 2)
+    (1248, 0.979, 5.84)
+    """
+    t_bd, s_bd = breakdown(p)
+    power = lambda s: float(steady_state(p, s).mechanical_power) - p.rated_power
+    if power(s_bd) < 0:
+        raise ValueError(f"InductionMotorParameters cannot deliver rated_power = {p.rated_power} W "
+                         "at rated voltage and frequency")
+    s = brentq(power, 1e-9, s_bd, xtol=1e-14)
+    point = steady_state(p, s)
+    return RatedPoint(**{k: float(v) for k, v in vars(point).items()},
+                      breakdown_torque=t_bd, breakdown_slip=s_bd)
+
+
+class InductionMotor:
+    """The dq model as a state-space block.
+
+    States ``("stator_current_d", "stator_current_q", "rotor_flux_d", "rotor_flux_q")``
+    [A, A, Wb, Wb]; inputs ``("stator_voltage_d", "stator_voltage_q", "motor_angular_speed",
+    "frame_angular_speed")`` [V, V, rad/s mechanical, rad/s electrical]; output ``("torque",)``.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> m = InductionMotor()
+    >>> bool(m.derivatives(0.0, np.zeros(4), [100.0, 0.0, 0.0, 0.0])[0] > 0)
+    True
+    """
+
+    state_names = ("stator_current_d", "stator_current_q", "rotor_flux_d", "rotor_flux_q")
+    input_names = ("stator_voltage_d", "stator_voltage_q", "motor_angular_speed",
+                   "frame_angular_speed")
+    output_names = ("torque",)
+
+    def __init__(self, params: InductionMotorParameters | None = None):
+        self.params = p = InductionMotorParameters() if params is None else params
+        lm, lr = p.magnetizing_inductance, p.rotor_inductance
+        self._sls = p.leakage_factor * p.stator_inductance
+        self._rsig = p.stator_resistance + p.rotor_resistance * lm ** 2 / lr ** 2
+        self._kflux = lm * p.rotor_resistance / lr ** 2
+        self._kemf = lm / lr
+        self._ar = p.rotor_resistance / lr
+        self._br = p.rotor_resistance * lm / lr
+
+    def derivatives(self, t: float, x, u) -> np.ndarray:
+        """d/dt of (i_sd, i_sq [A/s], psi_rd, psi_rq [Wb/s])."""
+        isd, isq, prd, prq = x[0], x[1], x[2], x[3]
+        wr = self.params.pole_pairs * u[2]
+        wk = u[3]
+        sls, ke = self._sls, self._kemf
+        did = (u[0] - self._rsig * isd + wk * sls * isq + self._kflux * prd + wr * ke * prq) / sls
+        diq = (u[1] - self._rsig * isq - wk * sls * isd + self._kflux * prq - wr * ke * prd) / sls
+        dpd = -self._ar * prd + self._br * isd + (wk - wr) * prq
+        dpq = -self._ar * prq + self._br * isq - (wk - wr) * prd
+        return np.array([did, diq, dpd, dpq])
+
+    def torque(self, x) -> float:
+        """Air-gap torque 3/2 p (Lm/Lr) (psi_rd i_sq - psi_rq i_sd) [N m]."""
+        return self.params.torque_constant * (x[2] * x[1] - x[3] * x[0])
+
+    def outputs(self, t: float, x, u) -> np.ndarray:
+        """(torque [N m],)."""
+        return np.array([self.torque(x)])

@@ -1,0 +1,116 @@
+"""Two-level voltage-source inverter at two fidelities, chosen by name.
+
+* ``"averaged"``: the output voltage vector follows the reference, limited to the SVPWM linear
+  range, a circle of radius V_dc/sqrt(3) (phase peak). An optional first-order delay
+  (``InverterParameters.delay``, applied by the drive in the controller frame) stands for the
+  sampling + PWM delay.
+* ``"switching"``: carrier-based PWM. The three phase references get the min-max zero sequence
+  (equivalent to SVPWM, same linear range V_dc/sqrt(3)) and are compared with a symmetric
+  triangle carrier at ``switching_frequency``; each leg is at +V_dc/2 or -V_dc/2, and the
+  phase-to-neutral alpha-beta voltages of those switched legs are returned.
+
+Voltages are amplitude-invariant alpha-beta (phase peak) values, V.
+
+Example
+-------
+>>> import numpy as np
+>>> inv = Inverter("averaged")
+>>> inv.output_voltage(0.0, 3000.0, 0.0, 3000.0)
+array([1732.05080757,    0.        ])
+>>> sw = Inverter("switching")
+>>> v = [sw.output_voltage(t, 1000.0, 0.0, 3000.0)[0] for t in np.arange(0, 1e-3, 1e-7)]
+>>> round(float(np.mean(v)))
+1000
+>>> Inverter("ideal")
+Traceback (most recent call last):
+...
+ValueError: unknown inverter fidelity 'ideal'; valid names: 'averaged', 'switching'
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from drives._parameters import Parameters, param
+
+FIDELITIES = ("averaged", "switching")
+SQRT3 = math.sqrt(3.0)
+
+
+@dataclass(frozen=True)
+class InverterParameters(Parameters):
+    """Inverter settings, SI units."""
+
+    switching_frequency: float = param(
+        1000.0, "Hz", "assumed: high-power traction IGBT/GTO inverters switch at 500 Hz-1.5 kHz",
+        0.0, 1e5)
+    delay: float = param(
+        0.0, "s", "assumed: averaged fidelity's first-order delay, 0 = none (a sampled drive "
+        "has about 1.5 / switching_frequency)", 0.0, 1.0, closed=True)
+    dc_link_voltage: float = param(
+        3000.0, "V", "assumed: nominal DC link; puts the rated 2000 V (1633 V phase peak) inside "
+        "the SVPWM linear range 3000/sqrt(3) = 1732 V", 0.0, 1e5)
+
+
+def voltage_limit(dc_link_voltage: float) -> float:
+    """Largest phase-peak voltage in the SVPWM linear range, V_dc / sqrt(3) [V]."""
+    return dc_link_voltage / SQRT3
+
+
+def carrier(t: float, frequency: float) -> float:
+    """Symmetric triangle carrier in [-1, 1]: -1 at t = 0, +1 at half period."""
+    phase = (t * frequency) % 1.0
+    return 4.0 * phase - 1.0 if phase < 0.5 else 3.0 - 4.0 * phase
+
+
+def clarke(a: float, b: float, c: float) -> tuple[float, float]:
+    """Amplitude-invariant Clarke transform abc -> alpha-beta."""
+    return (2.0 * a - b - c) / 3.0, (b - c) / SQRT3
+
+
+def inverse_clarke(alpha: float, beta: float) -> tuple[float, float, float]:
+    """alpha-beta -> abc (no zero sequence)."""
+    return alpha, -0.5 * alpha + 0.5 * SQRT3 * beta, -0.5 * alpha - 0.5 * SQRT3 * beta
+
+
+class Inverter:
+    """Three-phase inverter; ``fidelity`` is one of ``FIDELITIES``.
+
+    Parameters
+    ----------
+    fidelity : {"averaged", "switching"}
+    params : InverterParameters, optional
+
+    Raises
+    ------
+    ValueError
+        For an unknown fidelity (the message lists the valid names).
+    """
+
+    def __init__(self, fidelity: str = "averaged", params: InverterParameters | None = None):
+        if fidelity not in FIDELITIES:
+            raise ValueError(f"unknown inverter fidelity {fidelity!r}; valid names: "
+                             + ", ".join(repr(f) for f in FIDELITIES))
+        self.fidelity = fidelity
+        self.params = InverterParameters() if params is None else params
+
+    def leg_voltages(self, t: float, v_alpha: float, v_beta: float,
+                     dc_link_voltage: float) -> tuple[float, float, float]:
+        """Switched leg voltages to the DC-link midpoint, each +-V_dc/2 [V] (switching only)."""
+        refs = inverse_clarke(v_alpha, v_beta)
+        offset = -0.5 * (max(refs) + min(refs))
+        c = carrier(t, self.params.switching_frequency)
+        half = 0.5 * dc_link_voltage
+        return tuple(half if (r + offset) / half > c else -half for r in refs)
+
+    def output_voltage(self, t: float, v_alpha: float, v_beta: float,
+                       dc_link_voltage: float) -> np.ndarray:
+        """The alpha-beta phase voltage [V] applied to the motor for the reference (v_alpha, v_beta)."""
+        if self.fidelity == "switching":
+            return np.array(clarke(*self.leg_voltages(t, v_alpha, v_beta, dc_link_voltage)))
+        limit = voltage_limit(dc_link_voltage)
+        magnitude = math.hypot(v_alpha, v_beta)
+        scale = 1.0 if magnitude <= limit else limit / magnitude
+        return np.array([v_alpha * scale, v_beta * scale])

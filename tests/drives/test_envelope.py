@@ -1,0 +1,73 @@
+"""Notch envelope: public GT46C-ACe figures, monotone, notches, ramp limit."""
+import numpy as np
+import pytest
+
+from drives import (TRACTIVE_EFFORT_RATE, EnvelopeParameters, RampLimiter, axle_torque,
+                    motor_torque, tractive_effort)
+
+P = EnvelopeParameters()
+KMH = 1 / 3.6
+
+
+def test_starting_effort_at_standstill():
+    assert tractive_effort(0.0) == pytest.approx(600e3)
+    assert tractive_effort(5 * KMH) == pytest.approx(600e3)
+
+
+def test_continuous_region_at_most_520_kN_and_constant_power():
+    v = np.linspace(P.corner_speed, 115 * KMH, 200)
+    te = tractive_effort(v)
+    assert np.all(te <= 520e3 * (1 + 1e-12))
+    assert np.allclose(te * v, 3207e3, rtol=1e-9)  # ~3.2 MW at the rail
+    assert P.corner_speed == pytest.approx(3207e3 / 520e3)
+    # nowhere does the envelope exceed the rail power
+    v_all = np.linspace(0.01, 40.0, 4000)
+    assert np.all(tractive_effort(v_all) * v_all <= 3207e3 * (1 + 1e-12))
+
+
+@pytest.mark.parametrize("notch", range(9))
+def test_monotone_non_increasing_with_speed(notch):
+    v = np.linspace(0, 40.0, 4001)
+    te = tractive_effort(v, notch)
+    assert np.all(np.diff(te) <= 1e-9)
+    assert np.all(te >= 0)
+
+
+def test_notches_are_ordered_and_scale_as_documented():
+    v = np.linspace(0, 35.0, 351)
+    efforts = np.array([tractive_effort(v, n) for n in range(9)])
+    assert np.all(efforts[0] == 0)
+    assert np.all(np.diff(efforts, axis=0) >= -1e-9)
+    # at 45 km/h every notch is in its constant-power range: power ~ (n/8)^2
+    for n in range(1, 9):
+        assert tractive_effort(12.5, n) * 12.5 == pytest.approx(3207e3 * (n / 8) ** 2)
+    assert tractive_effort(0.0, 4) == pytest.approx(300e3)
+
+
+def test_above_max_speed_no_traction():
+    assert tractive_effort(115 * KMH + P.fade_speed + 0.01) == 0.0
+    assert tractive_effort(115 * KMH) == pytest.approx(3207e3 / (115 * KMH))
+
+
+def test_axle_and_motor_torque():
+    # 45 km/h: TE 256.6 kN, per axle 42.8 kN at 0.508 m; motor side through 90/17
+    assert axle_torque(12.5) == pytest.approx(3207e3 / 12.5 / 6 * 0.508)
+    assert motor_torque(12.5) == pytest.approx(axle_torque(12.5) * 17 / 90)
+    assert axle_torque(0.0) == pytest.approx(600e3 / 6 * 0.508)
+
+
+def test_ramp_limit_respected():
+    ramp = RampLimiter(TRACTIVE_EFFORT_RATE)
+    dt = 0.01
+    out = np.array([ramp.step(dt, tractive_effort(12.5, 8 if k < 1500 else 3)) for k in range(3000)])
+    rates = np.diff(np.concatenate([[0.0], out])) / dt
+    assert np.max(np.abs(rates)) <= TRACTIVE_EFFORT_RATE * (1 + 1e-9)
+    assert out[1499] == pytest.approx(tractive_effort(12.5, 8))    # reached after ~8.6 s
+    assert out[-1] == pytest.approx(tractive_effort(12.5, 3))      # and back down
+    assert TRACTIVE_EFFORT_RATE * 20 == pytest.approx(600e3)       # 0 -> 600 kN in 20 s
+
+
+@pytest.mark.parametrize("notch", [9, -1, 2.5, "8"])
+def test_bad_notch_raises_naming_range(notch):
+    with pytest.raises((ValueError, TypeError), match="notch|0-8"):
+        tractive_effort(10.0, notch)
