@@ -46,3 +46,26 @@ def describe_fields(obj: Any) -> list[dict]:
     return [{"name": f.name, "value": getattr(obj, f.name), "unit": f.metadata["unit"],
              "source": f.metadata["source"]}
             for f in dataclasses.fields(obj) if "unit" in f.metadata]
+
+
+def checked_replace(obj: Any, **changes) -> Any:
+    """``dataclasses.replace`` that names an unknown field and suggests the closest ones."""
+    import difflib
+    names = [f.name for f in dataclasses.fields(obj)]
+    for key in changes:
+        if key not in names:
+            close = difflib.get_close_matches(key, names, n=3)
+            raise TypeError(f"{type(obj).__name__} has no field {key!r}"
+                            + (f"; did you mean {', '.join(close)}?" if close else ""))
+    return dataclasses.replace(obj, **changes)
+
+
+def lookup(mapping: dict, name: str, what: str, known: str = "known"):
+    """``mapping[name]``, or a KeyError that lists the known names and the closest ones."""
+    import difflib
+    try:
+        return mapping[name]
+    except KeyError:
+        close = difflib.get_close_matches(str(name), mapping, n=3)
+        raise KeyError(f"unknown {what} {name!r}; {known}: {', '.join(mapping)}"
+                       + (f" (did you mean {', '.join(close)}?)" if close else "")) from None

@@ -18,10 +18,9 @@ Example
 from __future__ import annotations
 
 import dataclasses
-import difflib
 from dataclasses import dataclass
 
-from exuloco._fields import describe_fields, param, validate_fields
+from exuloco._fields import checked_replace, describe_fields, lookup, param, validate_fields
 
 TABLE1 = "paper Table 1"
 GRAVITY = 9.81  # m/s^2, standard value used throughout
@@ -185,13 +184,7 @@ class LocomotiveParameters:
     # --- variation and provenance -------------------------------------------------------
     def replace(self, **changes) -> "LocomotiveParameters":
         """A validated copy with some fields changed; unknown names raise TypeError."""
-        names = {f.name for f in dataclasses.fields(self)}
-        for key in changes:
-            if key not in names:
-                close = difflib.get_close_matches(key, names, n=3)
-                raise TypeError(f"LocomotiveParameters has no field {key!r}"
-                                + (f"; did you mean {', '.join(close)}?" if close else ""))
-        return dataclasses.replace(self, **changes)
+        return checked_replace(self, **changes)
 
     def describe(self) -> list[dict]:
         """Rows of name, value, unit and source for every parameter."""
@@ -206,9 +199,4 @@ PARAMETER_SETS: dict[str, LocomotiveParameters] = {"gt46ace": LocomotiveParamete
 
 def parameter_set(name: str) -> LocomotiveParameters:
     """A named parameter set; an unknown name lists the known ones."""
-    try:
-        return PARAMETER_SETS[name]
-    except KeyError:
-        close = difflib.get_close_matches(name, PARAMETER_SETS, n=3)
-        raise KeyError(f"unknown parameter set {name!r}; known sets: {', '.join(PARAMETER_SETS)}"
-                       + (f" (did you mean {', '.join(close)}?)" if close else "")) from None
+    return lookup(PARAMETER_SETS, name, "parameter set", "known sets")

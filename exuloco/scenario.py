@@ -28,6 +28,7 @@ import math
 from dataclasses import dataclass, field
 
 from contact import CONDITIONS
+from exuloco._fields import lookup
 
 KMH = 1 / 3.6  # m/s per km/h
 
@@ -251,9 +252,4 @@ PRESETS: dict[str, Scenario] = _presets()
 
 def scenario(name: str) -> Scenario:
     """A preset scenario by name; an unknown name lists the presets."""
-    try:
-        return PRESETS[name]
-    except KeyError:
-        close = difflib.get_close_matches(name, PRESETS, n=2)
-        raise KeyError(f"unknown scenario {name!r}; presets: {', '.join(PRESETS)}"
-                       + (f" (did you mean {', '.join(close)}?)" if close else "")) from None
+    return lookup(PRESETS, name, "scenario", "presets")
