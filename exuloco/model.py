@@ -1,0 +1,1002 @@
+"""The 21-DOF Exudyn model of the Co-Co locomotive (Liu et al., Wear 2016, Fig. 1b), plus the train.
+
+``build_locomotive`` turns a :class:`~exuloco.parameters.LocomotiveParameters` set, a friction
+provider, a torque hook and a start speed into a :class:`LocomotiveModel` (the Exudyn system,
+its simulation settings and the index maps), started in quasi-static equilibrium;
+``run`` integrates it and returns numpy arrays. Everything is rebuilt from plain data: a model
+is never pickled.
+
+Axes and signs
+--------------
+Exudyn's 2-D items live in the x-y plane, so the paper's vertical z is Exudyn's y. x points
+forward (direction of travel, towards axle 1), y up, pitch is the Exudyn rotation about z:
+positive = nose up (the leading end rises). Exudyn coordinates are displacements from the
+reference configuration, which is the Table 1 geometry *at rest under gravity* (every spring
+carries its static preload there; see "Statics" below). Axles are numbered 1-6 from the leading
+end; bogie 1 is the leading bogie (axles 1-3).
+
+DOF map (``LocomotiveModel.dof_labels``; index = Exudyn ODE2 coordinate index)
+--------------------------------------------------------------------------------
+==========  =========================================  ===================================
+index       Exudyn coordinate                          paper DOF
+==========  =========================================  ===================================
+0, 1, 2     car body NodeRigidBody2D x, y, phi         body x, z, pitch
+3, 4, 5     bogie 1 NodeRigidBody2D x, y, phi          bogie 1 x, z, pitch
+6, 7, 8     bogie 2 NodeRigidBody2D x, y, phi          bogie 2 x, z, pitch
+9 ... 14    wheelset i Node1D + ObjectMass1D (along y) wheelset i z (i = 1..6)
+15 ... 20   wheelset i Node1D + ObjectRotationalMass1D wheelset i rotation (Exudyn sign:
+                                                       negative when rolling forward)
+21          train Node1D + ObjectMass1D (along x)      not a locomotive DOF: the load mass
+==========  =========================================  ===================================
+
+Indices 0-20 are exactly the paper's 21 mechanical DOF; index 21 is the lumped train.
+
+Modelling choices where the paper is ambiguous (each also in ``LocomotiveModel.choices``)
+-------------------------------------------------------------------------------------------
+- Wheelset longitudinal motion: the wheelset rides with its bogie at the bogie point at the
+  wheel centre, 1.0015 m below the bogie mass centre, so its mass adds ``m_w [[1, e], [e, e^2]]``
+  to the bogie (x, pitch) block (an ``ObjectGenericODE2`` mass matrix on the bogie node,
+  e = bogie CG height - wheel radius); its vertical motion is its own DOF; its weight acts on
+  that DOF.
+- Body-bogie ("primary", Zb1-2, ``body_bogie_stiffness``/``_damping``): one vertical
+  spring-damper per bogie, at the bogie centre, between the bogie top and the body bottom.
+  Pitch of the bogie relative to the body is therefore not restrained at this level.
+- Longitudinal shear stiffness (Xb1-2, ``body_bogie_shear_stiffness``): one horizontal spring
+  per bogie at the bogie centre, both ends at mid-height of the body-bogie gap (the plane of the
+  body-bogie springs), so that its two forces are collinear.
+- Traction rods: one horizontal spring per bogie at ``traction_rod_height``, between the bogie
+  centre and the body; no damping (none given).
+- Bogie-wheelset ("secondary", Zw1-6): one vertical spring-damper per wheelset at the axle
+  position, acting at the wheel-centre height of the bogie frame (axle box).
+- Wheel-rail normal contact: ``contact_stiffness`` and ``rail_damping`` per wheelset (both
+  wheels lumped), a coordinate spring-damper from ground to the wheelset's vertical coordinate
+  whose symbolic user function never pulls: N = max(0, N0 - k z - d z'). ``linearize``
+  switches the user function off while it differentiates (every wheel must be in contact,
+  where the law is linear): Exudyn's numerical derivative of the min() law loses 1e-8 to
+  round-off against the 219 kN preload. (A split into a linear connector plus a symbolic
+  lift-off correction is exact too, but cost 1.5 s per 50 s simulated.)
+- Tangential force: per axle 2 x Polach (``contact.polach_law``, written once, here built with
+  ``exudyn.symbolic``) at half the axle's normal force, with Kalker's coefficient from the
+  Hertz patch of that load (G a b c11 scales as Q^(2/3) because a, b scale as Q^(1/3) and the
+  ellipse shape does not change). It acts through one ``ObjectConnectorCoordinateSpringDamperExt``
+  between a ``MarkerBodiesRelativeTranslationCoordinate`` (ground to the bogie point at the
+  wheel centre, along x) and the spin coordinate (factor0 = -1, factor1 = R): its velocity is
+  v_x + R phi' = -(slip velocity), including the bogie pitch-rate term, and the force lands at
+  the wheel centre. The motor torque T acts on the spin and its reaction +T on the bogie frame
+  (the motor sits on the bogie): the bogie pitch moment of one axle is then F e + T = F (e + R)
+  at steady rolling, the classical "force at rail height" lever counted once.
+  Normal forces, speed and friction values reach the C++ law as named ``esym.Real`` values set
+  in the pre-step function (a one-step lag).
+- Creep uses the car-body longitudinal speed as vehicle speed V, floored at ``min_speed``
+  (default 0.1 m/s) so that the law stays finite at standstill.
+- Train: the load mass is a 1-D mass joined to the rear of the body at ``coupler_height`` by a
+  stiff coupler spring (default 1e9 N/m, damping ratio about 0.2 against the locomotive:
+  assumed, not in the paper); the load force acts on the load mass. The coupler force
+  (= load force + load mass x acceleration) therefore acts on the body at coupler height, which
+  is what decides the load transfer between the bogies (putting the load inertia at the body CG
+  instead shifts about 11 kN per axle, MODEL.md section 7). Adding the load mass rigidly to the
+  body would also add m_L (h_cg - h_c)^2 = 2.4e7 kg m^2 to the body pitch inertia, which a
+  pinned coupler does not do; the spring avoids that at the cost of one extra (fast) DOF.
+- Motor rotor inertia is in the wheelset's effective spin inertia (Table 1); the rotor's share of
+  the bogie pitch rate is neglected.
+
+Statics
+-------
+The reference configuration carries the gravity preloads (offsets of every spring), so at rest
+all coordinates start at zero. With traction (or a load force) the start is the quasi-static
+state of the steadily accelerating train: acceleration a from the longitudinal balance
+(sum of tangential forces - load force = (total + load mass) a, wheel spin inertia included),
+tangential forces F_i = (T_i - J_w a (1 + s_i) / R) / R, creep s_i from the Polach law at the
+current normal force (solved with ``brentq``), and the displacements from a Newton solve of
+Exudyn's own ODE2 right-hand side with d'Alembert forces (so no settling transient at all).
+"""
+from __future__ import annotations
+
+import itertools
+import math
+import os
+import time as _time
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+from scipy.optimize import brentq
+
+from contact.friction import FrictionCondition, condition as _condition
+from contact.hertz import hertz_patch
+from contact.polach import polach_law
+from exuloco.parameters import LocomotiveParameters
+
+os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")
+
+import exudyn as exu  # noqa: E402
+from exudyn.itemInterface import (LoadCoordinate, LoadMassProportional,  # noqa: E402
+                                  MarkerBodiesRelativeTranslationCoordinate, MarkerBodyMass,
+                                  MarkerBodyPosition, MarkerNodeCoordinate, Node1D,
+                                  NodePointGround, NodeRigidBody2D,
+                                  ObjectConnectorCartesianSpringDamper,
+                                  ObjectConnectorCoordinateSpringDamper,
+                                  ObjectConnectorCoordinateSpringDamperExt, ObjectGenericODE2,
+                                  ObjectGround, ObjectMass1D, ObjectRigidBody2D,
+                                  ObjectRotationalMass1D, SensorNode, SensorObject)
+from exudyn.advancedUtilities import CreateSymbolicUserFunction  # noqa: E402
+
+esym = exu.symbolic
+_OVT = exu.OutputVariableType
+
+N_AXLES = 6
+N_LOCO_DOF = 21
+
+#: Exudyn ODE2 index of each named coordinate (see the module docstring)
+DOF_LABELS: tuple[str, ...] = (
+    ("body_x", "body_z", "body_pitch",
+     "bogie1_x", "bogie1_z", "bogie1_pitch",
+     "bogie2_x", "bogie2_z", "bogie2_pitch")
+    + tuple(f"wheelset{i}_z" for i in range(1, 7))
+    + tuple(f"wheelset{i}_rotation" for i in range(1, 7))
+    + ("train_x",))
+BODY = slice(0, 3)
+BOGIE = (slice(3, 6), slice(6, 9))
+WHEEL_Z = slice(9, 15)
+WHEEL_SPIN = slice(15, 21)
+TRAIN_X = 21
+X_COORDS = (0, 3, 6, TRAIN_X)  # coordinates that move with the train
+
+_ROT_X_TO_Y = [[0, -1, 0], [1, 0, 0], [0, 0, 1]]  # Mass1D along global y
+_model_ids = itertools.count()
+
+
+class ModelDivergence(RuntimeError):
+    """A run produced NaN or diverged; the message names the time and the quantity."""
+
+
+# --------------------------------------------------------------------------------------------
+# geometry as plain data
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Layout:
+    """Heights and local attachment points derived from the parameters (metres, x forward)."""
+
+    wheel_radius: float
+    body_cg_height: float
+    bogie_cg_height: float
+    bogie_x: tuple[float, float]          # bogie centres relative to the body centre
+    axle_x: tuple[float, ...]             # six axles relative to the body centre
+    axle_offset: tuple[float, float, float]  # axles relative to their bogie centre
+    wheel_centre_below_bogie: float       # e: bogie CG height - wheel radius
+    body_bottom_local: float              # body bottom, relative to body CG (negative)
+    bogie_top_local: float                # bogie top, relative to bogie CG
+    shear_height: float                   # absolute height of the shear springs
+    rod_height: float
+    coupler_height: float
+    coupler_x_local: float                # rear end of the body, relative to the body centre
+
+    @classmethod
+    def from_parameters(cls, p: LocomotiveParameters) -> "Layout":
+        shear = 0.5 * (p.bogie_top_height + p.body_bottom_height)
+        return cls(wheel_radius=p.wheel_radius, body_cg_height=p.body_cg_height,
+                   bogie_cg_height=p.bogie_cg_height, bogie_x=tuple(p.bogie_positions),
+                   axle_x=tuple(p.axle_positions), axle_offset=tuple(p.axle_offsets),
+                   wheel_centre_below_bogie=p.bogie_cg_height - p.wheel_radius,
+                   body_bottom_local=p.body_bottom_height - p.body_cg_height,
+                   bogie_top_local=p.bogie_top_height - p.bogie_cg_height,
+                   shear_height=shear, rod_height=p.traction_rod_height,
+                   coupler_height=p.coupler_height, coupler_x_local=-p.body_length / 2)
+
+
+def static_preloads(p: LocomotiveParameters) -> dict[str, float]:
+    """Spring forces at rest under gravity [N]: body-bogie per bogie, bogie-wheelset and
+    contact per wheelset (both wheels)."""
+    g = p.gravity
+    body_bogie = p.body_mass * g / 2
+    bogie_wheelset = (body_bogie + p.bogie_mass * g) / 3
+    contact = bogie_wheelset + p.wheelset_mass * g
+    return {"body_bogie": body_bogie, "bogie_wheelset": bogie_wheelset, "contact": contact}
+
+
+# --------------------------------------------------------------------------------------------
+# friction and torque providers
+# --------------------------------------------------------------------------------------------
+def _constant_provider(conds):
+    def provider(t, x):
+        return conds
+    provider.constant = True
+    return provider
+
+
+def _friction_provider(friction) -> Callable[[float, np.ndarray], tuple]:
+    """Normalise ``friction`` into a callable (t, x_positions[6]) -> 6 FrictionConditions.
+
+    Accepts a name or FrictionCondition (everywhere, always), a sequence of six of them (per
+    axle), an object with a ``conditions(t, positions)`` method (``exuloco.scenario``
+    schedules), or a callable (t, positions) returning six names or conditions.
+    """
+    if isinstance(friction, (str, FrictionCondition)):
+        cond = (_condition(friction),) * N_AXLES
+        return _constant_provider(cond)
+    if hasattr(friction, "conditions") and callable(friction.conditions):
+        func = friction.conditions
+    elif callable(friction):
+        func = friction
+    else:
+        conds = tuple(_condition(c) for c in friction)
+        if len(conds) != N_AXLES:
+            raise ValueError(f"friction: expected {N_AXLES} conditions (one per axle), got "
+                             f"{len(conds)}")
+        return _constant_provider(conds)
+    cache: dict = {}
+
+    def provider(t, x):
+        raw = tuple(func(t, x))
+        hit = cache.get(raw)
+        if hit is None:
+            if len(raw) != N_AXLES:
+                raise ValueError(f"friction provider returned {len(raw)} conditions at t = {t} s;"
+                                 f" expected {N_AXLES}")
+            hit = cache[raw] = tuple(_condition(c) for c in raw)
+        return hit
+    return provider
+
+
+@dataclass
+class ModelState:
+    """What a torque hook sees once per step (axles 1-6, leading first)."""
+
+    t: float
+    speed: float                  # car body longitudinal speed [m/s]
+    angular_speed: np.ndarray     # wheel angular speed, positive rolling forward [rad/s]
+    creep: np.ndarray             # longitudinal creep at the wheel centre [1]
+    normal_force: np.ndarray      # axle normal force (both wheels) [N]
+    position: np.ndarray          # axle position along the track [m]
+
+
+def _torque_hook(torque):
+    """(constant 6-vector or None, callable or None) from a number, 6 numbers or a callable."""
+    if callable(torque):
+        return None, torque
+    values = np.broadcast_to(np.asarray(torque, dtype=float), (N_AXLES,)).copy()
+    if not np.all(np.isfinite(values)):
+        raise ValueError(f"torque must be finite, got {torque!r}")
+    return values, None
+
+
+# --------------------------------------------------------------------------------------------
+# the model object
+# --------------------------------------------------------------------------------------------
+@dataclass
+class LocomotiveModel:
+    """An assembled Exudyn locomotive: the system, its settings and the index maps.
+
+    Built by :func:`build_locomotive`; never pickled (rebuild it from the parameters).
+    """
+
+    params: LocomotiveParameters
+    layout: Layout
+    SC: object
+    mbs: object
+    settings: object
+    dof_labels: tuple[str, ...]
+    nodes: dict
+    objects: dict
+    markers: dict
+    loads: dict
+    variables: dict
+    initial: dict
+    choices: tuple[str, ...]
+    coupler_stiffness: float
+    coupler_damping: float
+    min_speed: float
+    load_force: float
+    creep_stiffness_ref: tuple[float, float]  # (wheel load Q_ref [N], G a b c11 at Q_ref [N])
+    _keep: list = field(default_factory=list, repr=False)
+    _prestep: Callable | None = field(default=None, repr=False)
+    _friction: Callable | None = field(default=None, repr=False)
+    _torque_const: np.ndarray | None = field(default=None, repr=False)
+    _torque_func: Callable | None = field(default=None, repr=False)
+
+    @property
+    def n_coordinates(self) -> int:
+        return len(self.dof_labels)
+
+    def state_from_coordinates(self, t, q, v) -> ModelState:
+        """A :class:`ModelState` from ODE2 coordinates and velocities (numpy arrays)."""
+        p, lay = self.params, self.layout
+        e = lay.wheel_centre_below_bogie
+        speed = float(v[0])
+        omega = -v[WHEEL_SPIN]
+        vx = np.repeat([v[3] + e * v[5], v[6] + e * v[8]], 3)
+        creep = (p.wheel_radius * omega - vx) / max(abs(speed), self.min_speed)
+        normal = np.maximum(0.0, self.initial["contact_preload"] - p.contact_stiffness * q[WHEEL_Z]
+                            - p.rail_damping * v[WHEEL_Z])
+        pos = np.asarray(lay.axle_x) + np.repeat([q[3], q[6]], 3)
+        return ModelState(t, speed, omega, creep, normal, pos)
+
+    def current_state(self) -> ModelState:
+        sd = self.mbs.systemData
+        return self.state_from_coordinates(sd.GetTime(), np.asarray(sd.GetODE2Coordinates()),
+                                           np.asarray(sd.GetODE2Coordinates_t()))
+
+
+# --------------------------------------------------------------------------------------------
+# builder
+# --------------------------------------------------------------------------------------------
+def _contact_force_uf(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
+    """Contact spring-damper that never pulls; Exudyn applies -f to the wheelset coordinate."""
+    return esym.min(stiffness * (displacement - offset) + damping * velocity, 0.0)
+
+
+def _make_creep_uf(var, Q_ref: float, C_ref: float):
+    Q, V = var["Q"], var["V"]
+    kA, kS, mu0, A, B = var["kA"], var["kS"], var["mu0"], var["A"], var["B"]
+    # Kalker's G a b c11 of the current wheel load: a, b ~ Q^(1/3), a/b (so c11) fixed
+    C = C_ref * (Q * (1.0 / Q_ref)) ** (2.0 / 3.0)
+
+    def creep_uf(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset,
+                 velocityOffset, dynamicFrictionForce, staticFrictionOffsetForce,
+                 exponentialDecayStatic, viscousFrictionFactor, frictionProportionalZone):
+        # velocity = v_x + R phi' = -(slip velocity); Exudyn applies -f on x, -R f on the spin,
+        # so f = -(axle tangential force) = 2 polach(Q, velocity / V) (the law is odd in creep)
+        return 2 * polach_law(Q, velocity / V, V, kA, kS, mu0, A, B, C, math=esym)
+    return creep_uf
+
+
+def default_settings(step: float = 1e-3, end_time: float = 1.0):
+    """Generalized-alpha with the tuned Newton settings of EXUDYN.md; no solution file."""
+    s = exu.SimulationSettings()
+    s.solution.file.write = False
+    s.solution.sensors.writePeriod = step
+    s.timeIntegration.numberOfSteps = max(1, int(round(end_time / step)))
+    s.timeIntegration.endTime = end_time
+    s.timeIntegration.verboseMode = 0
+    s.timeIntegration.newton.relativeTolerance = 1e-6
+    s.timeIntegration.newton.modifiedNewtonContractivity = 0.1
+    s.timeIntegration.generalizedAlpha.spectralRadius = 0.9
+    s.parallel.numberOfThreads = 1
+    s.show.globalTimers = False
+    s.show.statistics = False
+    s.show.computationTime = False
+    return s
+
+
+def build_locomotive(params: LocomotiveParameters | None = None, friction="dry", torque=0.0,
+                     initial_speed: float = 12.5, *, load_force: float | None = None,
+                     load_mass: float | None = None, coupler_stiffness: float = 1e9,
+                     coupler_damping_ratio: float = 0.2, min_speed: float = 0.1,
+                     equilibrium: bool = True) -> LocomotiveModel:
+    """Build the locomotive + train in Exudyn, started in quasi-static equilibrium.
+
+    Parameters
+    ----------
+    params : LocomotiveParameters (default: the GT46Ace set)
+    friction : a condition name / FrictionCondition, six of them (axles 1-6), an
+        ``exuloco.scenario`` schedule (``.conditions(t, positions)``), or a callable
+        (t, axle_positions[6]) -> six names or FrictionConditions; evaluated once per step.
+    torque : motor torque per axle at the wheel [N m], positive = traction: a number, six
+        numbers, or a callable (t, ModelState) -> six torques, evaluated once per step (zero-order
+        hold). The reaction acts on the bogie frame.
+    initial_speed : start speed [m/s], >= 0
+    load_force : train resistance [N] acting backwards on the load mass (default
+        ``params.load_force``); load_mass : [kg] (default ``params.load_mass``)
+    coupler_stiffness : [N/m]; coupler_damping_ratio : of the locomotive on the coupler [1]
+    min_speed : floor of the vehicle speed in the creep definition [m/s]
+    equilibrium : start in the quasi-static state of the initial torque (else at the unstrained
+        reference with zero creep)
+    """
+    p = params if params is not None else LocomotiveParameters()
+    if not (math.isfinite(initial_speed) and initial_speed >= 0):
+        raise ValueError(f"initial_speed must be finite and >= 0 m/s, got {initial_speed!r}")
+    F_load = p.load_force if load_force is None else float(load_force)
+    m_load = p.load_mass if load_mass is None else float(load_mass)
+    if not (math.isfinite(F_load) and F_load >= 0):
+        raise ValueError(f"load_force must be finite and >= 0 N, got {load_force!r}")
+    if not (math.isfinite(m_load) and m_load > 0):
+        raise ValueError(f"load_mass must be finite and > 0 kg, got {load_mass!r}")
+    if not coupler_stiffness > 0:
+        raise ValueError(f"coupler_stiffness must be > 0 N/m, got {coupler_stiffness!r}")
+    if not min_speed > 0:
+        raise ValueError(f"min_speed must be > 0 m/s, got {min_speed!r}")
+    friction_of = _friction_provider(friction)
+    torque_const, torque_func = _torque_hook(torque)
+
+    lay = Layout.from_parameters(p)
+    pre = static_preloads(p)
+    R, e, g = p.wheel_radius, lay.wheel_centre_below_bogie, p.gravity
+    mid = next(_model_ids)
+
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    ground = mbs.AddObject(ObjectGround())
+    ground_node = mbs.AddNode(NodePointGround())
+    m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ground_node, coordinate=0))
+
+    nodes, objects, markers, loads = {}, {}, {}, {}
+    # --- nodes in the order of DOF_LABELS ------------------------------------------------
+    nodes["body"] = mbs.AddNode(NodeRigidBody2D(referenceCoordinates=[0, lay.body_cg_height, 0]))
+    nodes["bogie"] = [mbs.AddNode(NodeRigidBody2D(referenceCoordinates=[xb, lay.bogie_cg_height, 0]))
+                      for xb in lay.bogie_x]
+    nodes["wheel_z"] = [mbs.AddNode(Node1D(referenceCoordinates=[0.0])) for _ in range(N_AXLES)]
+    nodes["wheel_spin"] = [mbs.AddNode(Node1D(referenceCoordinates=[0.0])) for _ in range(N_AXLES)]
+    nodes["train"] = mbs.AddNode(Node1D(referenceCoordinates=[0.0]))
+
+    objects["body"] = mbs.AddObject(ObjectRigidBody2D(nodeNumber=nodes["body"], mass=p.body_mass,
+                                                      inertia=p.body_pitch_inertia))
+    objects["bogie"] = [mbs.AddObject(ObjectRigidBody2D(nodeNumber=n, mass=p.bogie_mass,
+                                                        inertia=p.bogie_pitch_inertia))
+                        for n in nodes["bogie"]]
+    # wheelsets ride longitudinally with their bogie, at the wheel centre (lever e below CG)
+    mw3 = 3 * p.wheelset_mass
+    objects["wheelset_x_mass"] = [mbs.AddObject(ObjectGenericODE2(
+        nodeNumbers=[n], massMatrix=[[mw3, 0, mw3 * e], [0, 0, 0], [mw3 * e, 0, mw3 * e * e]]))
+        for n in nodes["bogie"]]
+    objects["wheel_z"] = [mbs.AddObject(ObjectMass1D(
+        nodeNumber=n, mass=p.wheelset_mass, referencePosition=[x, R, 0],
+        referenceRotation=_ROT_X_TO_Y)) for n, x in zip(nodes["wheel_z"], lay.axle_x)]
+    objects["wheel_spin"] = [mbs.AddObject(ObjectRotationalMass1D(
+        nodeNumber=n, inertia=p.wheelset_spin_inertia)) for n in nodes["wheel_spin"]]
+    objects["train"] = mbs.AddObject(ObjectMass1D(
+        nodeNumber=nodes["train"], mass=m_load,
+        referencePosition=[lay.coupler_x_local, lay.coupler_height, 0]))
+
+    # --- gravity (the load mass runs on its own wheels: no gravity there) -----------------
+    for ob in [objects["body"]] + objects["bogie"]:
+        mk = mbs.AddMarker(MarkerBodyMass(bodyNumber=ob))
+        mbs.AddLoad(LoadMassProportional(markerNumber=mk, loadVector=[0, -g, 0]))
+    markers["wheel_z"] = [mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n, coordinate=0))
+                          for n in nodes["wheel_z"]]
+    for mk in markers["wheel_z"]:
+        mbs.AddLoad(LoadCoordinate(markerNumber=mk, load=-p.wheelset_mass * g))
+
+    def body_point(ob, x, y):
+        return mbs.AddMarker(MarkerBodyPosition(bodyNumber=ob, localPosition=[x, y, 0]))
+
+    # --- body-bogie: vertical spring-damper, traction rod, shear spring --------------------
+    objects["body_bogie"], objects["traction_rod"], objects["shear"] = [], [], []
+    gap = p.body_bogie_gap
+    for k, (xb, ob) in enumerate(zip(lay.bogie_x, objects["bogie"])):
+        m0 = body_point(ob, 0.0, lay.bogie_top_local)
+        m1 = body_point(objects["body"], xb, lay.body_bottom_local)
+        # Exudyn: f = k (p1 - p0 - offset), applied -f on marker 1: preload pushes the body up
+        objects["body_bogie"].append(mbs.AddObject(ObjectConnectorCartesianSpringDamper(
+            markerNumbers=[m0, m1], stiffness=[0, p.body_bogie_stiffness, 0],
+            damping=[0, p.body_bogie_damping, 0],
+            offset=[0, gap + pre["body_bogie"] / p.body_bogie_stiffness, 0])))
+        m0 = body_point(ob, 0.0, lay.rod_height - lay.bogie_cg_height)
+        m1 = body_point(objects["body"], xb, lay.rod_height - lay.body_cg_height)
+        objects["traction_rod"].append(mbs.AddObject(ObjectConnectorCartesianSpringDamper(
+            markerNumbers=[m0, m1], stiffness=[p.traction_rod_stiffness, 0, 0])))
+        m0 = body_point(ob, 0.0, lay.shear_height - lay.bogie_cg_height)
+        m1 = body_point(objects["body"], xb, lay.shear_height - lay.body_cg_height)
+        objects["shear"].append(mbs.AddObject(ObjectConnectorCartesianSpringDamper(
+            markerNumbers=[m0, m1], stiffness=[p.body_bogie_shear_stiffness, 0, 0])))
+
+    # --- bogie-wheelset vertical spring-dampers, normal contact, creep, torques -----------
+    objects["bogie_wheelset"], objects["contact"], objects["creep"] = [], [], []
+    markers["spin"], markers["creep_x"], loads["motor"] = [], [], []
+    variables = {"V": esym.Real(f"exuloco{mid}_V", max(initial_speed, min_speed))}
+    keep = []
+    Q_ref = pre["contact"] / 2
+    C_ref = float(hertz_patch(Q_ref, R, p.rail_crown_radius, p.youngs_modulus,
+                              p.poisson_ratio).creep_stiffness)
+    contact_uf = CreateSymbolicUserFunction(mbs, _contact_force_uf, "springForceUserFunction",
+                                            itemTypeName="ObjectConnectorCoordinateSpringDamper")
+    keep.append(contact_uf)
+    for i in range(N_AXLES):
+        k = i // 3
+        ob, xa = objects["bogie"][k], lay.axle_offset[i % 3]
+        m0 = body_point(ob, xa, -e)
+        m1 = body_point(objects["wheel_z"][i], 0.0, 0.0)
+        objects["bogie_wheelset"].append(mbs.AddObject(ObjectConnectorCartesianSpringDamper(
+            markerNumbers=[m1, m0], stiffness=[0, p.bogie_wheelset_stiffness, 0],
+            damping=[0, p.bogie_wheelset_damping, 0],
+            offset=[0, (lay.bogie_cg_height - e - R) + pre["bogie_wheelset"]
+                    / p.bogie_wheelset_stiffness, 0])))
+        contact_args = dict(markerNumbers=[m_ground, markers["wheel_z"][i]],
+                            stiffness=p.contact_stiffness, damping=p.rail_damping,
+                            offset=pre["contact"] / p.contact_stiffness)
+        objects["contact"].append(mbs.AddObject(ObjectConnectorCoordinateSpringDamper(
+            **contact_args, springForceUserFunction=contact_uf)))
+        cond = friction_of(0.0, np.asarray(lay.axle_x))[i]
+        var = {"Q": esym.Real(f"exuloco{mid}_Q{i}", Q_ref), "V": variables["V"]}
+        for name in ("kA", "kS", "mu0", "A", "B"):
+            var[name] = esym.Real(f"exuloco{mid}_{name}{i}", getattr(cond, name))
+        variables[i] = var
+        mx = mbs.AddMarker(MarkerBodiesRelativeTranslationCoordinate(
+            bodyNumbers=[ground, ob], localPosition0=[0, 0, 0], localPosition1=[xa, -e, 0],
+            axis0=[1, 0, 0]))
+        ms = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nodes["wheel_spin"][i], coordinate=0))
+        markers["creep_x"].append(mx)
+        markers["spin"].append(ms)
+        uf = CreateSymbolicUserFunction(mbs, _make_creep_uf(var, Q_ref, C_ref), "springForceUserFunction",
+                                        itemTypeName="ObjectConnectorCoordinateSpringDamperExt")
+        keep.append(uf)
+        objects["creep"].append(mbs.AddObject(ObjectConnectorCoordinateSpringDamperExt(
+            markerNumbers=[mx, ms], factor0=-1.0, factor1=R, springForceUserFunction=uf)))
+        loads["motor"].append(mbs.AddLoad(LoadCoordinate(markerNumber=ms, load=0.0)))
+    markers["bogie_pitch"] = [mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n, coordinate=2))
+                              for n in nodes["bogie"]]
+    loads["motor_reaction"] = [mbs.AddLoad(LoadCoordinate(markerNumber=mk, load=0.0))
+                               for mk in markers["bogie_pitch"]]
+
+    # --- train: coupler spring at coupler height, load force on the load mass --------------
+    m_loco = p.total_mass
+    m_eff = m_loco * m_load / (m_loco + m_load)
+    coupler_damping = 2 * coupler_damping_ratio * math.sqrt(coupler_stiffness * m_eff)
+    m0 = body_point(objects["body"], lay.coupler_x_local, lay.coupler_height - lay.body_cg_height)
+    m1 = body_point(objects["train"], 0.0, 0.0)
+    objects["coupler"] = mbs.AddObject(ObjectConnectorCartesianSpringDamper(
+        markerNumbers=[m1, m0], stiffness=[coupler_stiffness, 0, 0],
+        damping=[coupler_damping, 0, 0]))
+    markers["train"] = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nodes["train"], coordinate=0))
+    loads["load_force"] = mbs.AddLoad(LoadCoordinate(markerNumber=markers["train"], load=-F_load))
+
+    model = LocomotiveModel(
+        params=p, layout=lay, SC=SC, mbs=mbs, settings=default_settings(), dof_labels=DOF_LABELS,
+        nodes=nodes, objects=objects, markers=markers, loads=loads, variables=variables,
+        initial={"contact_preload": pre["contact"]}, choices=_CHOICES,
+        coupler_stiffness=coupler_stiffness, coupler_damping=coupler_damping,
+        min_speed=min_speed, load_force=F_load, creep_stiffness_ref=(Q_ref, C_ref), _keep=keep,
+        _friction=friction_of, _torque_const=torque_const, _torque_func=torque_func)
+    model.initial["load_mass"] = m_load
+    mbs.Assemble()
+    for i, n in enumerate(nodes["wheel_z"] + nodes["wheel_spin"]):
+        assert mbs.GetNodeODE2Index(n) == 9 + i, "unexpected ODE2 ordering"
+    assert mbs.GetNodeODE2Index(nodes["train"]) == TRAIN_X
+
+    _install_prestep(model)
+    _set_initial_state(model, initial_speed, equilibrium)
+    return model
+
+
+_CHOICES = tuple(s.strip() for s in """
+wheelset longitudinal mass rides with the bogie at the wheel centre (mass matrix on bogie x/pitch)
+body-bogie vertical spring-damper: one per bogie at the bogie centre, bogie top to body bottom
+shear stiffness Xb: one horizontal spring per bogie, both ends at mid-height of the body-bogie gap
+traction rod: one horizontal spring per bogie at traction_rod_height, no damping
+bogie-wheelset spring-damper: one per axle at the axle position, wheel-centre height
+normal contact: contact_stiffness + rail_damping per wheelset, never pulls (max(0, ...))
+tangential force: 2 x Polach per axle at half the axle load, patch stiffness ~ Q^(2/3), at the wheel centre; motor reaction on the bogie
+vehicle speed for creep: car body longitudinal speed, floored at min_speed
+train: load mass as a 1-D mass on a stiff coupler spring at coupler_height; load force on the load mass
+""".strip().splitlines())
+
+
+# --------------------------------------------------------------------------------------------
+# pre-step: push normal forces, patch stiffness, speed, friction and torque
+# --------------------------------------------------------------------------------------------
+def _install_prestep(model: LocomotiveModel) -> None:
+    p, lay, mbs = model.params, model.layout, model.mbs
+    sd = mbs.systemData
+    var = model.variables
+    Vvar = var["V"]
+    Qvars = [var[i]["Q"] for i in range(N_AXLES)]
+    fvars = [[var[i][n] for n in ("kA", "kS", "mu0", "A", "B")] for i in range(N_AXLES)]
+    N0, kc, dc = model.initial["contact_preload"], p.contact_stiffness, p.rail_damping
+    vmin = model.min_speed
+    axle_x = list(lay.axle_x)
+    friction_of = model._friction
+    friction_constant = getattr(friction_of, "constant", False)
+    torque_func = model._torque_func
+    motor, reaction = model.loads["motor"], model.loads["motor_reaction"]
+    last = {"friction": None, "torque": None}
+    rng = range(N_AXLES)
+    model._record = None  # type: ignore[attr-defined]
+
+    def apply_friction(conds):
+        if conds is last["friction"]:
+            return
+        for i, c in enumerate(conds):
+            prev = None if last["friction"] is None else last["friction"][i]
+            if c is not prev:
+                for v, val in zip(fvars[i], (c.kA, c.kS, c.mu0, c.A, c.B)):
+                    v.SetValue(val)
+        last["friction"] = conds
+
+    def apply_torque(tq):
+        last["torque"] = tq
+        for i in rng:
+            mbs.SetLoadParameter(motor[i], "load", -float(tq[i]))
+        mbs.SetLoadParameter(reaction[0], "load", float(tq[0] + tq[1] + tq[2]))
+        mbs.SetLoadParameter(reaction[1], "load", float(tq[3] + tq[4] + tq[5]))
+
+    def prestep(mbs_, t):
+        q = sd.GetODE2Coordinates().tolist()
+        v = sd.GetODE2Coordinates_t().tolist()
+        speed = v[0]
+        if speed != speed:
+            raise ModelDivergence(f"NaN car body speed at t = {t:.6g} s")
+        Vvar.SetValue(speed if speed > vmin else (vmin if speed > -vmin else -speed))
+        for i in rng:
+            n = N0 - kc * q[9 + i] - dc * v[9 + i]
+            Qvars[i].SetValue(0.5 * n if n > 1e-3 else 5e-4)
+        if not friction_constant:
+            x1, x2 = q[3], q[6]
+            apply_friction(friction_of(t, np.array([axle_x[0] + x1, axle_x[1] + x1, axle_x[2] + x1,
+                                                    axle_x[3] + x2, axle_x[4] + x2,
+                                                    axle_x[5] + x2])))
+        if torque_func is not None:
+            tq = np.asarray(torque_func(t, model.state_from_coordinates(t, np.asarray(q),
+                                                                        np.asarray(v))), float)
+            if tq.shape != (N_AXLES,) or not np.all(np.isfinite(tq)):
+                raise ModelDivergence(f"torque hook returned {tq!r} at t = {t:.6g} s")
+            apply_torque(tq)
+        rec = model._record
+        if rec is not None:
+            rec.append((t, q, v, last["torque"]))
+        return True
+
+    model._prestep = prestep
+    model._apply_torque = apply_torque  # type: ignore[attr-defined]
+    model._apply_friction = apply_friction  # type: ignore[attr-defined]
+    mbs.SetPreStepUserFunction(prestep)
+    apply_friction(friction_of(0.0, np.asarray(axle_x)))
+    if model._torque_const is not None:
+        apply_torque(model._torque_const)
+
+
+# --------------------------------------------------------------------------------------------
+# statics: quasi-static start at the initial speed
+# --------------------------------------------------------------------------------------------
+def _axle_force(cond: FrictionCondition, axle_load: float, creep, speed, C):
+    return 2 * polach_law(axle_load / 2, creep, speed, cond.kA, cond.kS, cond.mu0, cond.A, cond.B,
+                          C)
+
+
+def solve_creep(cond: FrictionCondition, axle_load: float, force: float, speed: float,
+                creep_stiffness: float) -> float:
+    """Creep at which 2 x Polach (half the axle load per wheel) gives the axle force ``force``.
+
+    Raises ValueError naming the condition when the force exceeds the adhesion peak.
+    """
+    if force == 0:
+        return 0.0
+    sgn = 1.0 if force > 0 else -1.0
+    target = abs(force)
+    f = lambda s: float(_axle_force(cond, axle_load, s, speed, creep_stiffness)) - target
+    grid = np.geomspace(1e-7, 1.0, 200)
+    vals = [f(s) for s in grid]
+    for j, val in enumerate(vals):
+        if val >= 0:
+            lo = grid[j - 1] if j else 0.0
+            return sgn * brentq(f, lo, grid[j], xtol=1e-15, rtol=1e-14)
+    raise ValueError(f"axle tangential force {force:.4g} N exceeds the adhesion peak of "
+                     f"condition {cond.name!r} at axle load {axle_load:.4g} N")
+
+
+class _Residual:
+    """Exudyn's ODE2 right-hand side f(q, q') at a given state (MainSolverStatic)."""
+
+    def __init__(self, model):
+        self.model = model
+        self.solver = exu.MainSolverStatic()
+        self.settings = _quiet_settings()
+
+    def __call__(self, q, v):
+        sd = self.model.mbs.systemData
+        for cfg in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):
+            sd.SetODE2Coordinates(list(q), configuration=cfg)
+            sd.SetODE2Coordinates_t(list(v), configuration=cfg)
+        _push_variables(self.model, 0.0, q, v)
+        self.solver.InitializeSolver(self.model.mbs, self.settings)
+        self.solver.ComputeODE2RHS(self.model.mbs)
+        r = np.array(self.solver.GetSystemResidual())[:len(q)]
+        self.solver.FinalizeSolver(self.model.mbs, self.settings)
+        return r
+
+
+def _push_variables(model, t, q, v):
+    """Set the named symbolic values (normal force, patch, speed, friction, torque) from a state."""
+    model._prestep(model.mbs, t)
+
+
+def _quiet_settings():
+    s = exu.SimulationSettings()
+    s.solution.file.write = False
+    s.linearSolver.solverType = exu.LinearSolverType.EigenDense
+    s.staticSolver.verboseMode = 0
+    s.timeIntegration.verboseMode = 0
+    return s
+
+
+def _mass_matrix(model) -> np.ndarray:
+    solver = exu.MainSolverStatic()
+    s = _quiet_settings()
+    solver.InitializeSolver(model.mbs, s)
+    solver.ComputeMassMatrix(model.mbs)
+    M = np.array(solver.GetSystemMassMatrix())
+    solver.FinalizeSolver(model.mbs, s)
+    return M
+
+
+def _set_initial_state(model: LocomotiveModel, V0: float, equilibrium: bool) -> None:
+    p, mbs = model.params, model.mbs
+    sd = mbs.systemData
+    n = model.n_coordinates
+    R = p.wheel_radius
+    q = np.zeros(n)
+    v = np.zeros(n)
+    for i in X_COORDS:
+        v[i] = V0
+    v[WHEEL_SPIN] = -V0 / R
+
+    def store(q, v):
+        sd.SetODE2Coordinates(list(q), configuration=exu.ConfigurationType.Initial)
+        sd.SetODE2Coordinates_t(list(v), configuration=exu.ConfigurationType.Initial)
+        sd.SetODE2Coordinates(list(q), configuration=exu.ConfigurationType.Current)
+        sd.SetODE2Coordinates_t(list(v), configuration=exu.ConfigurationType.Current)
+
+    store(q, v)
+    info = {"acceleration": 0.0, "creep": np.zeros(N_AXLES), "residual": 0.0}
+    torque0 = model._torque_const
+    if torque0 is None:
+        state = model.state_from_coordinates(0.0, q, v)
+        torque0 = np.asarray(model._torque_func(0.0, state), float)
+        model._apply_torque(torque0)
+    _push_variables(model, 0.0, q, v)
+    if equilibrium and (np.any(torque0 != 0) or model.load_force != 0):
+        q, v, info = _quasi_static(model, V0, torque0, q, v)
+        store(q, v)
+        _push_variables(model, 0.0, q, v)
+    model.initial.update(q=q.copy(), v=v.copy(), torque=np.asarray(torque0, float).copy(),
+                         speed=V0, **info)
+
+
+def _quasi_static(model, V0, torque, q, v, tol=1e-9, max_iter=30):
+    """Newton on Exudyn's own residual for the steadily accelerating train.
+
+    Unknowns: all coordinates except the spins and the body x (the train's x is the reference),
+    the six wheel spin rates, and the common acceleration a. Equations: M qdd(a, s) = f(q, q').
+    """
+    p = model.params
+    R, J = p.wheel_radius, p.wheelset_spin_inertia
+    n = model.n_coordinates
+    M = _mass_matrix(model)[:n, :n]
+    res = _Residual(model)
+    spin = list(range(15, 21))
+    pos_idx = [i for i in range(n) if i not in spin and i != 0]
+    conds = model._friction(0.0, np.asarray(model.layout.axle_x))
+    m_all = p.total_mass + model.initial["load_mass"]
+    Q_ref, C_ref = model.creep_stiffness_ref
+    Vc = max(V0, model.min_speed)
+
+    # first guess from the longitudinal balance and the static axle load
+    a = (np.sum(torque) / R - model.load_force) / (m_all + N_AXLES * J / R ** 2)
+    N = np.full(N_AXLES, model.initial["contact_preload"])
+    s0 = np.zeros(N_AXLES)
+    for _ in range(3):
+        F = (torque - J * a * (1 + s0) / R) / R
+        s = np.array([solve_creep(conds[i], N[i], F[i], Vc, C_ref * (N[i] / 2 / Q_ref) ** (2 / 3))
+                      for i in range(N_AXLES)])
+        a = (np.sum(torque) / R - model.load_force) / (m_all + np.sum(J * (1 + s)) / R ** 2)
+        s0 = s
+    v = v.copy()
+    v[spin] = -V0 * (1 + s) / R
+
+    def accel(a, s):
+        qdd = np.zeros(n)
+        for i in X_COORDS:
+            qdd[i] = a
+        qdd[spin] = -a * (1 + s) / R
+        return qdd
+
+    def unpack(z):
+        qq = q.copy()
+        qq[pos_idx] = z[:len(pos_idx)]
+        vv = v.copy()
+        vv[spin] = z[len(pos_idx):len(pos_idx) + 6]
+        return qq, vv, z[-1]
+
+    def G(z):
+        qq, vv, aa = unpack(z)
+        ss = (-vv[spin] * R - V0) / max(V0, model.min_speed)
+        return res(qq, vv) - M @ accel(aa, ss)
+
+    z = np.concatenate([q[pos_idx], v[spin], [a]])
+    scale = np.concatenate([np.full(len(pos_idx), 1e-6), np.full(6, 1e-6 * max(V0, 1) / R),
+                            [1e-6]])
+    r = G(z)
+    r_norm0 = np.linalg.norm(r)
+    force_scale = p.total_mass * p.gravity
+    Jac = None
+    for it in range(max_iter):
+        if np.linalg.norm(r) <= tol * force_scale:
+            break
+        if Jac is None or it % 4 == 0:
+            Jac = np.empty((n, len(z)))
+            for j in range(len(z)):
+                dz = np.zeros(len(z))
+                dz[j] = scale[j]
+                Jac[:, j] = (G(z + dz) - G(z - dz)) / (2 * scale[j])
+        z = z - np.linalg.solve(Jac, r)
+        r = G(z)
+    else:
+        raise RuntimeError(f"quasi-static start did not converge: residual {np.linalg.norm(r):.3g} N"
+                           f" (start {r_norm0:.3g} N)")
+    qq, vv, aa = unpack(z)
+    creep = (-vv[spin] * R - V0) / max(V0, model.min_speed)
+    return qq, vv, {"acceleration": float(aa), "creep": creep,
+                    "residual": float(np.linalg.norm(r))}
+
+
+# --------------------------------------------------------------------------------------------
+# run
+# --------------------------------------------------------------------------------------------
+def run(model: LocomotiveModel, end_time: float, step: float = 1e-3, *,
+        spectral_radius: float | None = None) -> dict:
+    """Integrate the model from its initial state (generalized-alpha, tuned Newton).
+
+    Returns a dict of numpy arrays, one row per step (t = 0 and t = end_time included), axles 1-6
+    in columns: ``t``, ``q`` and ``v`` (all ODE2 coordinates and velocities, see ``dof_labels``),
+    ``body``, ``bogie1``, ``bogie2`` (x, z, pitch displacements), ``speed`` (car body),
+    ``train_speed``, ``normal_force`` (per axle, both wheels, as the contact law applies it),
+    ``slip_velocity`` (at the wheel centre, positive in traction), ``creep``,
+    ``tangential_force`` (per axle, positive = traction, as applied: from the normal force and
+    speed of the previous step), ``angular_speed`` (positive rolling forward), ``wheelset_z``,
+    ``torque`` (per axle, as applied), plus ``wall_time`` [s] of the solver.
+
+    The state is recorded in the pre-step function (which fetches it anyway) rather than with
+    Exudyn sensors: 45 sensors cost about 25 us per step, more than the pre-step itself.
+    Can be called once per model. Raises ModelDivergence naming the time and quantity on solver
+    failure or NaN.
+    """
+    if not (end_time > 0 and step > 0 and end_time >= step):
+        raise ValueError(f"need end_time >= step > 0, got end_time={end_time!r}, step={step!r}")
+    mbs = model.mbs
+    if getattr(model, "_ran", False):
+        raise RuntimeError("run(model) can be called once per model; build a new one")
+    sd = mbs.systemData
+    q0, v0 = model.initial["q"], model.initial["v"]
+    for cfg in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):
+        sd.SetODE2Coordinates(list(q0), configuration=cfg)
+        sd.SetODE2Coordinates_t(list(v0), configuration=cfg)
+    s = default_settings(step, end_time)
+    if spectral_radius is not None:
+        s.timeIntegration.generalizedAlpha.spectralRadius = spectral_radius
+    model.settings = s
+    model._ran = True  # type: ignore[attr-defined]
+    record: list = []
+    model._record = record  # type: ignore[attr-defined]
+    t0 = _time.perf_counter()
+    try:
+        mbs.SolveDynamic(s, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+    except Exception as err:
+        q, v = np.asarray(sd.GetODE2Coordinates()), np.asarray(sd.GetODE2Coordinates_t())
+        bad = [DOF_LABELS[i] for i in np.flatnonzero(~np.isfinite(np.concatenate([q, v])) ) % 22]
+        raise ModelDivergence(f"solver failed at t = {sd.GetTime():.6g} s"
+                              + (f" (non-finite {', '.join(bad[:4])})" if bad else "")
+                              + f": {err}") from err
+    finally:
+        model._record = None  # type: ignore[attr-defined]
+    wall = _time.perf_counter() - t0
+    # the pre-step function is called with the time at the end of the step it starts
+    record = [(r[0] - step, r[1], r[2], r[3]) for r in record]
+    record.append((sd.GetTime(), sd.GetODE2Coordinates().tolist(),
+                   sd.GetODE2Coordinates_t().tolist(), record[-1][3] if record else None))
+    out = _results(model, record)
+    out["wall_time"] = wall
+    return out
+
+
+def _results(model, record) -> dict:
+    p, lay = model.params, model.layout
+    t = np.array([r[0] for r in record])
+    # the solver calls the pre-step once per step; keep the last call of each time
+    keep = np.append(np.diff(t) > 0.5 * (t[-1] - t[0]) / max(len(t), 1) * 1e-3, True)
+    t = t[keep]
+    q = np.array([r[1] for r in record])[keep]
+    v = np.array([r[2] for r in record])[keep]
+    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+        row, col = np.argwhere(~np.isfinite(np.hstack([q, v])))[0]
+        raise ModelDivergence(f"non-finite {DOF_LABELS[col % len(DOF_LABELS)]} at t = "
+                              f"{t[row]:.6g} s")
+    R, e = p.wheel_radius, lay.wheel_centre_below_bogie
+    N = np.maximum(0.0, model.initial["contact_preload"] - p.contact_stiffness * q[:, WHEEL_Z]
+                   - p.rail_damping * v[:, WHEEL_Z])
+    vc = np.repeat(np.column_stack([v[:, 3] + e * v[:, 5], v[:, 6] + e * v[:, 8]]), 3, axis=1)
+    omega = -v[:, WHEEL_SPIN]
+    slip = R * omega - vc
+    V = np.maximum(np.abs(v[:, 0]), model.min_speed)
+    # as applied: normal force and speed of the previous step (pre-step values)
+    N_lag = np.vstack([N[:1], N[:-1]])
+    V_lag = np.concatenate([V[:1], V[:-1]])
+    Q = np.maximum(0.5 * N_lag, 5e-4)
+    Q_ref, C_ref = model.creep_stiffness_ref
+    C = C_ref * (Q / Q_ref) ** (2.0 / 3.0)
+    x_axle = np.asarray(lay.axle_x)[None, :] + np.repeat(q[:, [3, 6]], 3, axis=1)
+    conds = [model._friction(t[j], x_axle[j]) for j in range(len(t))]
+    fp = {name: np.array([[getattr(c, name) for c in row] for row in conds])
+          for name in ("kA", "kS", "mu0", "A", "B")}
+    Vl = V_lag[:, None]
+    Ft = 2 * polach_law(Q, slip / Vl, Vl, fp["kA"], fp["kS"], fp["mu0"], fp["A"], fp["B"], C)
+    out = {"t": t, "q": q, "v": v, "body": q[:, BODY], "bogie1": q[:, BOGIE[0]],
+           "bogie2": q[:, BOGIE[1]], "speed": v[:, 0], "train_speed": v[:, TRAIN_X],
+           "normal_force": N, "slip_velocity": slip, "creep": slip / V[:, None],
+           "tangential_force": Ft, "angular_speed": omega, "wheelset_z": q[:, WHEEL_Z],
+           "position": x_axle}
+    torque = [r[3] for r in record]
+    out["torque"] = np.array([np.zeros(N_AXLES) if tq is None else tq for tq in torque],
+                             float)[keep]
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# linearisation
+# --------------------------------------------------------------------------------------------
+def linearize(model: LocomotiveModel) -> dict:
+    """M, K, D of Exudyn's ODE2 system at the model's initial state (``ComputeLinearizedSystem``).
+
+    K and D are the derivatives of the negative right-hand side (so M q'' + D q' + K q = 0 for
+    small motions); creep enters D only (it depends on velocities).
+    """
+    sd = model.mbs.systemData
+    q0, v0 = model.initial["q"], model.initial["v"]
+    for cfg in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):
+        sd.SetODE2Coordinates(list(q0), configuration=cfg)
+        sd.SetODE2Coordinates_t(list(v0), configuration=cfg)
+    _push_variables(model, 0.0, q0, v0)
+    state = model.state_from_coordinates(0.0, np.asarray(q0), np.asarray(v0))
+    if np.any(state.normal_force <= 0):
+        raise ValueError("linearize: a wheelset is off the rail at the operating point "
+                         f"(normal forces {state.normal_force} N)")
+    mbs = model.mbs
+    for o in model.objects["contact"]:  # in contact the law is linear: use Exudyn's own
+        mbs.SetObjectParameter(o, "springForceUserFunction", 0)
+    try:
+        M, K, D = mbs.ComputeLinearizedSystem(_quiet_settings())
+    finally:
+        uf = model._keep[0]
+        for o in model.objects["contact"]:
+            mbs.SetObjectParameter(o, "springForceUserFunction", uf)
+    return {"M": np.asarray(M), "K": np.asarray(K), "D": np.asarray(D),
+            "labels": model.dof_labels}
+
+
+_KIND = {"x": "horizontal", "z": "vertical", "pitch": "pitch", "rotation": "spin"}
+
+
+def _mode_label(phi: np.ndarray, share: np.ndarray) -> str:
+    """Name a mode by the DOF group holding most of its kinetic energy."""
+    groups: dict[str, float] = {}
+    for i, name in enumerate(DOF_LABELS):
+        if name.startswith("body"):
+            g = "car body " + {"x": "longitudinal", "z": "vertical", "pitch": "pitch"}[name[5:]]
+        elif name.startswith("bogie"):
+            g = "bogies " + _KIND[name.split("_")[1]]
+        elif name.startswith("wheelset"):
+            g = "wheelsets " + _KIND[name.split("_")[1]]
+        else:
+            g = "train longitudinal (coupler)"
+        groups[g] = groups.get(g, 0.0) + share[i]
+    label = max(groups, key=groups.get)
+    if label.startswith("bogies"):
+        kind = label.split()[1]
+        idx = {"horizontal": (3, 6), "vertical": (4, 7), "pitch": (5, 8)}[kind]
+        a, b = share[idx[0]], share[idx[1]]
+        if min(a, b) < 0.2 * max(a, b):
+            label = f"bogie {1 if a > b else 2} {kind}"
+        else:
+            label += " in phase" if phi[idx[0]] * phi[idx[1]] > 0 else " in antiphase"
+    return label
+
+
+def modes(model: LocomotiveModel, lin: dict | None = None) -> list[dict]:
+    """Undamped modes from (M, K) of :func:`linearize`, sorted by frequency.
+
+    Each entry: ``frequency`` [Hz], ``label`` (the DOF group with most kinetic energy: car body
+    vertical/pitch/longitudinal, bogie(s) horizontal/vertical/pitch, wheelsets vertical/spin,
+    train), ``shares`` (the four largest kinetic-energy shares by DOF) and ``vector``. Rigid
+    modes (train translation, free wheel spins at rest) have frequency ~0.
+    """
+    from scipy.linalg import eigh
+    lin = lin or linearize(model)
+    M, K = lin["M"], 0.5 * (lin["K"] + lin["K"].T)
+    w2, vecs = eigh(K, M)
+    out = []
+    for j in range(len(w2)):
+        phi = vecs[:, j]
+        share = np.abs(phi * (M @ phi))
+        share = share / np.sum(share)
+        out.append({"frequency": math.sqrt(max(w2[j], 0.0)) / (2 * math.pi),
+                    "label": _mode_label(phi, share),
+                    "shares": {DOF_LABELS[i]: float(share[i]) for i in np.argsort(-share)[:4]},
+                    "vector": phi})
+    return out
