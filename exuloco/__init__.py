@@ -4,5 +4,8 @@ Importing this package does not import Exudyn; the model modules do, when used.
 """
 from exuloco.parameters import PARAMETER_SETS, LocomotiveParameters, parameter_set
 
-__all__ = ["LocomotiveParameters", "PARAMETER_SETS", "parameter_set"]
+from exuloco.simulation import SimulationDiverged, simulate
+
+__all__ = ["LocomotiveParameters", "PARAMETER_SETS", "SimulationDiverged", "parameter_set",
+           "simulate"]
 __version__ = "0.1.0"

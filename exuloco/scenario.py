@@ -222,29 +222,43 @@ def schedule_from_dict(data: dict) -> TimeSchedule | TrackSchedule:
     raise ValueError(f"friction schedule kind must be 'time' or 'track', got {kind!r}")
 
 
-def _presets(wet: str = "wet") -> dict[str, Scenario]:
+#: The presets' train resistance [N]: 90 % of the notch-8 tractive effort at 45 km/h. The
+#: paper gives 480 kN, "90 % of its maximum traction effort", and says both "constant speed"
+#: and "accelerates from 45 to 90 km/h": at 45 km/h the 3.2 MW envelope gives 256.6 kN, so
+#: 480 kN would decelerate the train by 0.05 m/s^2. Reading the 90 % at the running speed keeps
+#: the speed nearly constant (+0.3 m/s in 50 s on dry rail), which is what the paper's
+#: statistics assume (see docs/STUDY.md).
+PRESET_LOAD_FORCE = 0.9 * 3207e3 / (45 * KMH)
+
+
+def _presets() -> dict[str, Scenario]:
     speed = 45 * KMH
     dry_wet_phases = (Phase("dry steady", 5.0, 10.0), Phase("wet transient", 10.0, 18.0),
                       Phase("wet steady", 30.0, 50.0))
     dry_wet_dry_phases = (Phase("dry steady", 5.0, 10.0), Phase("wet transient", 10.0, 18.0),
                           Phase("wet steady", 18.0, 20.0), Phase("dry recovery", 20.0, 50.0))
-    return {
-        "dry-wet": Scenario("dry-wet", speed, 50.0, 8,
-                            TimeSchedule("dry", (FrictionChange(10.0, wet),)),
-                            phases=dry_wet_phases),
-        "dry-wet-dry": Scenario("dry-wet-dry", speed, 50.0, 8,
-                                TimeSchedule("dry", (FrictionChange(10.0, wet),
-                                                     FrictionChange(20.0, "dry"))),
-                                phases=dry_wet_dry_phases),
-        # the same, along the track: the leading axle reaches the patch at about 10 s
-        "dry-wet-track": Scenario("dry-wet-track", speed, 50.0, 8,
-                                  TrackSchedule("dry", (RailPatch(speed * 10.0, 1e6, wet),)),
-                                  phases=dry_wet_phases),
-        "dry-wet-dry-track": Scenario("dry-wet-dry-track", speed, 50.0, 8,
-                                      TrackSchedule("dry", (RailPatch(speed * 10.0, speed * 20.0,
-                                                                      wet),)),
-                                      phases=dry_wet_dry_phases),
-    }
+    out = {}
+    # "wet" = the paper's Table 3 set; "-polach" = Polach 2005's wet set, which (unlike the
+    # paper's) drives the leading axles to the 4 % creep limit (docs/CONTACT.md)
+    for suffix, wet in (("", "wet"), ("-polach", "polach-wet")):
+        common = dict(initial_speed=speed, duration=50.0, notch=8, load_force=PRESET_LOAD_FORCE)
+        out["dry-wet" + suffix] = Scenario(
+            "dry-wet" + suffix, friction=TimeSchedule("dry", (FrictionChange(10.0, wet),)),
+            phases=dry_wet_phases, **common)
+        out["dry-wet-dry" + suffix] = Scenario(
+            "dry-wet-dry" + suffix, friction=TimeSchedule(
+                "dry", (FrictionChange(10.0, wet), FrictionChange(20.0, "dry"))),
+            phases=dry_wet_dry_phases, **common)
+        # the same along the track: the leading axle reaches the patch at about 10 s
+        out["dry-wet-track" + suffix] = Scenario(
+            "dry-wet-track" + suffix,
+            friction=TrackSchedule("dry", (RailPatch(speed * 10.0, 1e6, wet),)),
+            phases=dry_wet_phases, **common)
+        out["dry-wet-dry-track" + suffix] = Scenario(
+            "dry-wet-dry-track" + suffix,
+            friction=TrackSchedule("dry", (RailPatch(speed * 10.0, speed * 20.0, wet),)),
+            phases=dry_wet_dry_phases, **common)
+    return out
 
 
 PRESETS: dict[str, Scenario] = _presets()

@@ -1,0 +1,184 @@
+"""``simulate``: one scenario, one drive, end to end -> ``Results``.
+
+A Simulation ties together the parameter set (``LocomotiveParameters``), the scenario
+(``Scenario``: speed, duration, notch, load, friction schedule, phases), the drive ("dc" |
+"ac", fidelity "averaged" | "switching") and the solver settings (mechanical step h). It
+builds the Exudyn locomotive from that plain data (``exuloco.model``), lets the model call the
+traction chain (``exuloco.traction``) once per step through its torque hook (a documented
+co-simulation: drives sub-stepped with RK4 over each step, zero-order hold on the wheel speed,
+controller sampled at 1 kHz), and turns the record into a ``Results`` with the wear series.
+
+Everything the run needs is validated before Exudyn starts; a run that diverges or produces
+NaN raises ``SimulationDiverged`` naming the time, the axle and the quantity, and nothing is
+written (``Results.save`` is the only writer, and it writes each file atomically).
+
+Example
+-------
+>>> from exuloco import simulate
+>>> from exuloco.scenario import Scenario
+>>> r = simulate(Scenario("short", duration=0.2, settling_time=0.0), drive="dc")
+>>> r["creep"].shape[1], round(float(r["vehicle_speed"][0] * 3.6), 3)
+(6, 45.0)
+"""
+from __future__ import annotations
+
+import math
+import time as _time
+from typing import Callable
+
+import numpy as np
+
+from drives import CreepControllerParameters
+from exuloco.parameters import LocomotiveParameters, parameter_set
+from exuloco.results import CONDITION_NAMES, Results, add_wear
+from exuloco.scenario import Scenario, scenario as _preset
+from exuloco.traction import TractionChain
+
+AXLES = 6
+
+
+class SimulationDiverged(RuntimeError):
+    """A run diverged or produced NaN; the message names the time, the axle and the quantity."""
+
+
+def _check_step(name: str, value: float, low: float, high: float) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
+    if not low <= value <= high:
+        raise ValueError(f"{name} = {value!r} s is outside the allowed range [{low}, {high}] s")
+    return float(value)
+
+
+def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotiveParameters | str |
+             None = None, fidelity: str = "averaged", *, step: float = 1e-3,
+             output_step: float = 2e-3, controller: CreepControllerParameters | None = None,
+             creep_control: bool = True, substep: float | None = None,
+             max_creep: float = 0.5, progress: Callable[[float, float], None] | None = None
+             ) -> Results:
+    """Run ``scenario`` with the ``drive`` on the locomotive ``params``; return ``Results``.
+
+    Parameters
+    ----------
+    scenario : Scenario or preset name ("dry-wet", "dry-wet-dry", ...)
+    drive : "dc" | "ac"
+    params : LocomotiveParameters or a parameter-set name (default "gt46ace")
+    fidelity : "averaged" | "switching" (the AC inverter; DC has only "averaged")
+    step : mechanical step h [s], 1e-4 ... 5e-3 (controller sampled every 1 ms or every step)
+    output_step : spacing of the stored series [s], a multiple of ``step``
+    controller : creep-controller settings (threshold 4 %, gains)
+    creep_control : False disables the creep controller (torque = envelope request)
+    substep : RK4 sub-step of the drives [s] (default per drive, ``traction.SUBSTEP_TIME``)
+    max_creep : |creep| above this on any axle stops the run as diverged [1]
+    progress : called as progress(t, duration) about every 0.5 s simulated
+
+    Returns
+    -------
+    Results, SI units: series ``vehicle_speed`` [m/s], ``train_speed``, body and bogie motions
+    (``body_x`` [m], ``body_z``, ``body_pitch`` [rad], ``bogie1_*``, ``bogie2_*``), per axle
+    (n, 6): ``creep`` [1], ``normal_force`` [N], ``tangential_force`` [N], ``angular_speed``
+    [rad/s], ``wheel_torque`` (applied, at the wheel) [N m], ``motor_torque`` (air gap) [N m],
+    ``torque_command`` (motor) [N m], ``creep_cut`` [1], ``position`` [m], ``friction_code``,
+    ``wear_index`` [Pa], ``wear_regime``, ``wear_rate`` [kg/s], ``wear_rate_t_gamma`` [kg/s],
+    ``drive_<state>`` per drive state; and ``torque_request`` (n,) [N m, motor].
+    """
+    from exuloco.model import ModelDivergence, build_locomotive, run
+
+    sc = _preset(scenario) if isinstance(scenario, str) else scenario
+    if not isinstance(sc, Scenario):
+        raise TypeError(f"scenario must be a Scenario or a preset name, got {type(sc).__name__}")
+    p = parameter_set(params) if isinstance(params, str) else (params or LocomotiveParameters())
+    step = _check_step("step", step, 1e-4, 5e-3)
+    output_step = _check_step("output_step", output_step, step, 1.0)
+    every = round(output_step / step)
+    if abs(every * step - output_step) > 1e-9 * output_step:
+        raise ValueError(f"output_step = {output_step} s must be a multiple of step = {step} s")
+    if not 0 < max_creep <= 10:
+        raise ValueError(f"max_creep = {max_creep!r} is outside the allowed range (0, 10]")
+    chain = TractionChain(drive, AXLES, sc.notch, p, fidelity, controller, creep_control, substep)
+
+    record: list = []
+    failure: list = []
+    report = {"next": 0.0}
+
+    def hook(t, state):
+        if t <= chain.t + 1e-12:  # the start, or a repeated call within a step
+            return chain.torque
+        try:
+            bad = ~np.isfinite(state.creep) | (np.abs(state.creep) > max_creep)
+            if np.any(bad):
+                axle = int(np.flatnonzero(bad)[0])
+                raise SimulationDiverged(
+                    f"creep on axle {axle + 1} = {state.creep[axle]!r} (limit {max_creep}) at "
+                    f"t = {chain.t:.6g} s: the run diverged")
+            record.append((chain.t, chain.x.copy(), chain.request, chain.command.copy(),
+                           chain.cut.copy()))
+            torque = chain.advance(t, state.speed, state.angular_speed)
+        except (SimulationDiverged, FloatingPointError) as err:
+            failure.append(SimulationDiverged(str(err)))
+            raise failure[-1]
+        if progress is not None and t >= report["next"]:
+            progress(t, sc.duration)
+            report["next"] = t + 0.5
+        return torque
+
+    chain.start(sc.initial_speed, np.full(AXLES, sc.initial_speed / p.wheel_radius))
+    model = build_locomotive(p, friction=sc.friction, torque=hook,
+                             initial_speed=sc.initial_speed, load_force=sc.load_force,
+                             load_mass=sc.load_mass)
+    start = model.current_state()
+    chain.start(start.speed, start.angular_speed)  # the drives at the equilibrium wheel speeds
+    model._apply_torque(chain.torque)
+    t0 = _time.perf_counter()
+    try:
+        out = run(model, sc.duration, step)
+    except ModelDivergence as err:
+        if failure:
+            raise failure[-1] from None
+        raise SimulationDiverged(str(err)) from None
+    wall = _time.perf_counter() - t0
+    if progress is not None:
+        progress(sc.duration, sc.duration)
+    series = _series(out, record, chain, model, every)
+    return Results(series.pop("t"), series, sc, drive=chain.kind, fidelity=fidelity, params=p,
+                   wall_time=wall)
+
+
+def _series(out: dict, record: list, chain: TractionChain, model, every: int) -> dict:
+    """Align the mechanics (one row per step start) with the chain record; decimate; add wear."""
+    t = out["t"]
+    rec_t = np.array([r[0] for r in record])
+    # one chain record per step start t_k; the last mechanical row (t_end) has none: repeat
+    idx = np.searchsorted(rec_t, t - 1e-9)
+    idx = np.clip(idx, 0, len(record) - 1)
+    rows = np.arange(0, len(t), every)
+    if rows[-1] != len(t) - 1:
+        rows = np.append(rows, len(t) - 1)
+    sel = idx[rows]
+    x = np.stack([record[j][1] for j in sel])                     # (n, states, axles)
+    series = {"t": t[rows], "vehicle_speed": out["speed"][rows],
+              "train_speed": out["train_speed"][rows]}
+    for part in ("body", "bogie1", "bogie2"):
+        for k, name in enumerate(("x", "z", "pitch")):
+            series[f"{part}_{name}"] = out[part][rows, k]
+    for name in ("creep", "normal_force", "tangential_force", "angular_speed", "position"):
+        series[name] = out[name][rows]
+    series["wheelset_z"] = out["wheelset_z"][rows]
+    series["wheel_torque"] = out["torque"][rows]
+    series["torque_request"] = np.array([record[j][2] for j in sel])
+    series["torque_command"] = np.stack([record[j][3] for j in sel])
+    series["creep_cut"] = np.stack([record[j][4] for j in sel])
+    drive = chain.drive
+    series["motor_torque"] = np.array([[drive.torque(xx[:, a]) for a in range(AXLES)] for xx in x])
+    for k, name in enumerate(drive.state_names):
+        series[f"drive_{name}"] = x[:, k, :]
+    codes = {name: i for i, name in enumerate(CONDITION_NAMES)}
+    friction = model._friction
+    series["friction_code"] = np.array(
+        [[codes.get(c.name, -1) for c in friction(tt, pos)]
+         for tt, pos in zip(series["t"], series["position"])], dtype=np.int16)
+    if not all(np.all(np.isfinite(v)) for v in series.values()):
+        name = next(k for k, v in series.items() if not np.all(np.isfinite(v)))
+        row = np.argwhere(~np.isfinite(series[name]))[0]
+        axle = f" on axle {row[1] + 1}" if len(row) > 1 else ""
+        raise SimulationDiverged(f"non-finite {name}{axle} at t = {series['t'][row[0]]:.6g} s")
+    return add_wear(series, model.params)

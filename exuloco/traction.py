@@ -1,0 +1,165 @@
+"""The traction chain of all axles: notch envelope -> ramp -> creep controller -> drive -> torque.
+
+``TractionChain`` joins ``drives`` to a mechanical model without knowing which one (the
+Exudyn locomotive or the single-wheelset rig). Once per mechanical step h it is called with
+the state at the start of the step and returns the wheel torque of every axle for the step:
+
+1. every ``sample_period`` (1 ms, the controller's) the envelope request is read at the
+   vehicle speed, rate-limited, and each axle's ``CreepController`` turns it into a motor
+   torque command from that axle's creep (zero-order hold until the next sample);
+2. the drives (one identical drive per axle, vectorised over axles) are integrated over h with
+   fixed RK4 sub-steps, the motor speed held at gear_ratio x wheel angular speed of the step
+   start (zero-order hold: the wheel speed changes by far less than 1e-3 over a step);
+3. the torque applied to the wheels over the step is gear_ratio x the mean of the motor
+   torque over the sub-step nodes (trapezoid), a second-order coupling.
+
+The co-simulation error is set by h; ``tests/exuloco/test_simulation.py`` checks that
+halving h changes the phase statistics by under 1 %.
+
+Example
+-------
+>>> import numpy as np
+>>> from exuloco.traction import TractionChain
+>>> chain = TractionChain("dc", axles=2, notch=8)
+>>> torque = chain.start(speed=12.5, angular_speed=np.full(2, 12.5 / 0.508))
+>>> bool(np.allclose(torque, torque[0])), round(float(torque[0]))
+(True, 21722)
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from drives import (TRACTIVE_EFFORT_RATE, ACDrive, CreepController, CreepControllerParameters,
+                    DCDrive, EnvelopeParameters, RampLimiter, creep, motor_torque)
+from exuloco._fields import lookup
+from exuloco.parameters import LocomotiveParameters
+
+DRIVES = {"dc": DCDrive, "ac": ACDrive}
+#: RK4 sub-steps per mechanical step of 1 ms (scaled with h), by drive kind and fidelity:
+#: the fastest closed-loop pole is -126 1/s (DC), -628 1/s (AC averaged); the switching
+#: inverter's 1 kHz carrier needs about 10 us steps to place its edges.
+SUBSTEP_TIME = {("dc", "averaged"): 1e-3, ("ac", "averaged"): 5e-4, ("ac", "switching"): 1e-5}
+
+
+def make_drive(kind: str, fidelity: str = "averaged"):
+    """A DC or AC drive by name ("dc" | "ac"); the DC drive has no switching model."""
+    cls = lookup(DRIVES, kind, "drive", "drives")
+    if cls is DCDrive:
+        if fidelity not in ("averaged",):
+            raise ValueError(f"fidelity = {fidelity!r}: the DC drive has only 'averaged' (its "
+                             "converter is modelled by its mean voltage)")
+        return DCDrive()
+    return ACDrive(fidelity=fidelity)
+
+
+class TractionChain:
+    """Envelope, ramp, creep control and drives for ``axles`` identical axles.
+
+    Parameters
+    ----------
+    drive : "dc" | "ac"
+    axles : number of driven axles
+    notch : throttle notch 0-8
+    params : LocomotiveParameters (wheel radius [m], gear ratio [1])
+    fidelity : "averaged" | "switching" (AC only)
+    controller : CreepControllerParameters (threshold 4 %, ...)
+    creep_control : False runs without the creep controller (torque = request)
+    substep : RK4 sub-step of the drives [s] (default by drive, ``SUBSTEP_TIME``)
+    """
+
+    def __init__(self, drive: str = "dc", axles: int = 6, notch: int = 8,
+                 params: LocomotiveParameters | None = None, fidelity: str = "averaged",
+                 controller: CreepControllerParameters | None = None, creep_control: bool = True,
+                 substep: float | None = None):
+        self.kind = str(drive).lower()
+        self.fidelity = fidelity
+        self.drive = make_drive(self.kind, fidelity)
+        self.params = p = params if params is not None else LocomotiveParameters()
+        self.axles = int(axles)
+        self.notch = notch
+        self.envelope = EnvelopeParameters(wheel_radius=p.wheel_radius, gear_ratio=p.gear_ratio,
+                                           axle_count=self.axles)
+        motor_torque(0.0, notch, self.envelope)  # validates the notch now
+        self.controller_params = controller or CreepControllerParameters()
+        self.controllers = [CreepController(self.controller_params) for _ in range(self.axles)]
+        self.creep_control = bool(creep_control)
+        self.substep = substep if substep is not None else SUBSTEP_TIME[(self.kind, fidelity)]
+        if not self.substep > 0:
+            raise ValueError(f"substep = {self.substep!r} s must be > 0")
+        # the ramp acts on the locomotive's tractive effort; per motor torque it scales
+        self.ramp = RampLimiter(TRACTIVE_EFFORT_RATE / self.axles * p.wheel_radius / p.gear_ratio)
+        self.vdc = self.drive.nominal_dc_link_voltage
+        self._gear = p.gear_ratio
+        self._n_states = len(self.drive.state_names)
+
+    # ------------------------------------------------------------------------------------
+    def start(self, speed: float, angular_speed) -> np.ndarray:
+        """Steady state at the start: the full request, no cut; returns wheel torques [N m]."""
+        request = motor_torque(speed, self.notch, self.envelope)
+        self.ramp.reset(request)
+        for c in self.controllers:
+            c.reset()
+        self.request = request
+        self.command = np.full(self.axles, request)
+        self.cut = np.zeros(self.axles)
+        omega_m = self._gear * np.asarray(angular_speed, float)
+        self.x = np.column_stack([self.drive.initial_state(request, w, self.vdc) for w in omega_m])
+        self.t = 0.0
+        self._next_sample = 0.0
+        self.torque = self._gear * self._motor_torque(self.x)
+        return self.torque.copy()
+
+    def _motor_torque(self, x) -> np.ndarray:
+        return np.array([self.drive.torque(x[:, j]) for j in range(self.axles)])
+
+    def _derivatives(self, t, x, u) -> np.ndarray:
+        d = self.drive.derivatives
+        return np.column_stack([d(t, x[:, j], u[:, j]) for j in range(self.axles)])
+
+    def sample(self, t: float, speed: float, creeps) -> None:
+        """One controller sample at time t: envelope, ramp and creep control per axle."""
+        dt = self.controller_params.sample_period
+        self.request = self.ramp.step(dt, motor_torque(speed, self.notch, self.envelope))
+        if self.creep_control:
+            self.command = np.array([c.step(dt, s, self.request)
+                                     for c, s in zip(self.controllers, creeps)])
+            self.cut = np.array([c.cut for c in self.controllers])
+        else:
+            self.command = np.full(self.axles, self.request)
+
+    def advance(self, t_end: float, speed: float, angular_speed) -> np.ndarray:
+        """Integrate from ``self.t`` to ``t_end`` with the mechanics of the step start; return
+        the wheel torques [N m] to apply over that step."""
+        h = t_end - self.t
+        if h <= 0:
+            return self.torque
+        omega = np.asarray(angular_speed, float)
+        floor = self.controller_params.speed_floor
+        while self._next_sample <= self.t + 1e-12:
+            self.sample(self.t, speed, creep(omega, self.params.wheel_radius, speed, floor))
+            self._next_sample += self.controller_params.sample_period
+        n = max(1, math.ceil(h / self.substep - 1e-9))
+        dt = h / n
+        u = np.vstack([self.command, self._gear * omega, np.full(self.axles, self.vdc)])
+        x, t = self.x, self.t
+        tq = self._motor_torque(x)
+        total = 0.5 * tq
+        for k in range(n):
+            k1 = self._derivatives(t, x, u)
+            k2 = self._derivatives(t + dt / 2, x + dt / 2 * k1, u)
+            k3 = self._derivatives(t + dt / 2, x + dt / 2 * k2, u)
+            k4 = self._derivatives(t + dt, x + dt * k3, u)
+            x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            t = self.t + (k + 1) * dt
+            tq = self._motor_torque(x)
+            total = total + (tq if k < n - 1 else 0.5 * tq)
+        if not np.all(np.isfinite(x)):
+            bad = int(np.flatnonzero(~np.all(np.isfinite(x), axis=0))[0])
+            name = self.drive.state_names[int(np.flatnonzero(~np.isfinite(x[:, bad]))[0])]
+            raise FloatingPointError(f"non-finite drive state {name!r} on axle {bad + 1} at "
+                                     f"t = {t_end:.6g} s")
+        self.x, self.t = x, t_end
+        self.torque = self._gear * total / n
+        return self.torque

@@ -1,0 +1,252 @@
+"""The dry-wet-dry wear study: AC against DC on the paper's scenarios, as a Markdown report.
+
+Runs ``exuloco.simulate`` for each drive on each scenario, saves every run (npz + summary.json +
+phases.csv), draws the paper's Figs. 4-13 as PNGs (speed, creep, traction, wear index, the
+creep-curve trajectory, zooms of each transient, spectra), puts our Table 4 beside the paper's
+and checks the paper's claims one by one. ``exuloco study wear --out DIR`` runs it;
+``python -m studies.wear_study --out DIR`` too.
+
+The checks are computed from the results by the functions below (``claims``); the report
+states for each whether our model agrees and, where it does not, why.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from contact.wear import N_PER_MM2
+from exuloco import simulate
+from exuloco.io import write_text
+from exuloco.result_plots import (plot_axles, plot_creep_trajectory, plot_phase_bars, plot_speed,
+                                  plot_spectrum, spectrum)
+from exuloco.scenario import scenario
+
+DRIVES = ("dc", "ac")
+#: main comparison: Polach's wet set (it reaches the 4 % limit as the paper's DC model does);
+#: the paper's own Table 3 wet set as a check of what that set does
+SCENARIOS = ("dry-wet-polach", "dry-wet-dry-polach", "dry-wet-dry")
+
+#: the paper's Table 4 (per contact): (mean, std) of wear index [N/mm^2] and wear rate [g/s]
+PAPER_TABLE4 = {
+    "dc": {"dry steady": ((1.1, 0.3), (0.61, 0.17)), "wet transient": ((13.0, 0.1), (2.08, 0.16)),
+           "wet steady": ((0.2, 0.02), (0.032, 0.003))},
+    "ac": {"dry steady": ((1.0, 0.5), (0.55, 0.28)), "wet transient": ((8.8, 3.1), (1.41, 0.49)),
+           "wet steady": ((0.9, 0.3), (0.14, 0.048))},
+}
+PAPER_TRACTION_WET_KN = {"dc": 48.5, "ac": 57.4}   # per axle, wet steady (paper section 3)
+PAPER_WET_DRY_PEAK = {"dc": 7.8, "ac": 22.8}        # N/mm^2 right after wet -> dry
+PAPER_BOGIE_PITCH_HZ = 3.55
+
+
+def run_all(out: Path, drives=DRIVES, scenarios=SCENARIOS, step: float = 1e-3,
+            log=print) -> dict:
+    """Simulate every (scenario, drive); save each under out/runs/<scenario>-<drive>/."""
+    runs = {}
+    for name in scenarios:
+        for drive in drives:
+            t0 = time.perf_counter()
+            r = simulate(scenario(name), drive=drive, step=step)
+            r.save(out / "runs" / f"{name}-{drive}")
+            runs[(name, drive)] = r
+            log(f"{name:>20s} {drive.upper()}: {r.simulated_time:.0f} s simulated in "
+                f"{time.perf_counter() - t0:.1f} s (solver {r.wall_time:.1f} s)")
+    return runs
+
+
+# ---------------------------------------------------------------------------------------------
+# the paper's claims, computed
+# ---------------------------------------------------------------------------------------------
+def settling_time(r, t_change: float, t_end: float, band: float = 0.02) -> float:
+    """Time after ``t_change`` [s] from which the total traction stays within ``band`` of its
+    mean over the last 5 s before ``t_end`` (np.inf if it never settles)."""
+    total = r["tangential_force"].sum(axis=1)
+    final = total[r.window(t_end - 5.0, t_end)].mean()
+    inside = r.window(t_change, t_end)
+    t, y = r.t[inside], total[inside]
+    outside = np.flatnonzero(np.abs(y - final) > band * abs(final))
+    if len(outside) == 0:
+        return 0.0
+    if outside[-1] == len(y) - 1:
+        return float("inf")
+    return float(t[outside[-1] + 1] - t_change)
+
+
+def dominant_frequency(r, window: tuple, axle: int = 0, low_hz: float = 0.5) -> float:
+    """Frequency [Hz] of the largest spectral peak of one axle's tangential force above low_hz."""
+    f, amp = spectrum(r.t, r["tangential_force"][:, axle], window)
+    keep = f >= low_hz
+    return float(f[keep][np.argmax(amp[keep])])
+
+
+def bogie_pitch_frequencies(params) -> dict:
+    """Undamped bogie pitch mode frequencies [Hz] of the model at rest, by label."""
+    from exuloco.model import build_locomotive, modes
+    model = build_locomotive(params, friction="dry", torque=0.0, initial_speed=12.5)
+    return {m["label"]: m["frequency"] for m in modes(model) if "pitch" in m["label"]
+            and "bogie" in m["label"]}
+
+
+def claims(runs: dict, wet_dry: str, dry_wet: str) -> list[dict]:
+    """Each paper claim with our numbers and a verdict (True = we agree)."""
+    out = []
+    dc, ac = runs[(dry_wet, "dc")], runs[(dry_wet, "ac")]
+    stats = {d: runs[(dry_wet, d)].phase_statistics() for d in DRIVES}
+    traction = {d: stats[d]["wet steady"]["tangential_force_mean"].mean() / 1e3 for d in DRIVES}
+    ratio = traction["ac"] / traction["dc"]
+    out.append({"claim": "AC gives 10-20 % more traction than DC (wet steady)",
+                "ours": f"wet steady traction per axle: DC {traction['dc']:.1f} kN, AC "
+                        f"{traction['ac']:.1f} kN (AC/DC = {ratio:.3f}); paper DC 48.5, AC 57.4",
+                "agree": bool(1.1 <= ratio <= 1.2)})
+    for d in DRIVES:
+        st = stats[d]
+        rate = {ph: st[ph]["wear_rate_mean"].sum() for ph in st}
+        worst = max(rate, key=rate.get)
+        out.append({"claim": f"dry to wet is the most damaging transient ({d.upper()})",
+                    "ours": "mean wear rate of the locomotive per phase [g/s]: " + ", ".join(
+                        f"{ph} {v * 1e3:.2f}" for ph, v in rate.items())
+                    + f"; wet transient / dry steady = {rate['wet transient'] / rate['dry steady']:.1f}",
+                    "agree": worst == "wet transient"})
+    for d in DRIVES:
+        r = runs[(wet_dry, d)]
+        peak = r["wear_index"][r.window(20.0, 25.0)].max() / N_PER_MM2
+        dry = r["wear_index"][r.window(5.0, 10.0)].mean(axis=0).max() / N_PER_MM2
+        out.append({"claim": f"wet to dry gives a wear-index peak ({d.upper()})",
+                    "ours": f"max wear index 20-25 s {peak:.2f} N/mm² against dry steady "
+                            f"{dry:.2f} N/mm² (worst axle); paper peak {PAPER_WET_DRY_PEAK[d]}",
+                    "agree": bool(peak > 1.5 * dry)})
+    settle = {d: settling_time(runs[(dry_wet, d)], 10.0, 50.0) for d in DRIVES}
+    out.append({"claim": "AC takes longer to settle after dry to wet (paper: DC ~10 s, AC ~30 s)",
+                "ours": f"total traction within 2 % of its final value after DC {settle['dc']:.1f} s,"
+                        f" AC {settle['ac']:.1f} s",
+                "agree": bool(settle["ac"] > settle["dc"])})
+    f_ac = dominant_frequency(ac, (10.0, 18.0))
+    f_dc = dominant_frequency(dc, (10.0, 18.0))
+    pitch = bogie_pitch_frequencies(ac.params)
+    pitch_text = ", ".join(f"{k} {v:.2f} Hz" for k, v in pitch.items())
+    near = any(abs(f_ac - v) < 0.15 * v for v in pitch.values())
+    out.append({"claim": "AC traction oscillates at about 3.55 Hz, the bogie pitch mode",
+                "ours": f"dominant traction frequency axle 1, 10-18 s: AC {f_ac:.2f} Hz, DC "
+                        f"{f_dc:.2f} Hz; model bogie pitch modes: {pitch_text}",
+                "agree": bool(near)})
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# the report
+# ---------------------------------------------------------------------------------------------
+def _table4(runs: dict, name: str) -> str:
+    lines = ["| phase | drive | wear index, axle mean [N/mm²] | worst axle | paper | "
+             "wear rate per contact, axle mean [g/s] | paper | creep axle mean [%] | "
+             "traction axle mean [kN] |", "|---|---|---|---|---|---|---|---|---|"]
+    for d in DRIVES:
+        st = runs[(name, d)].phase_statistics()
+        for ph, row in st.items():
+            idx = row["wear_index_mean"] / N_PER_MM2
+            std = row["wear_index_std"] / N_PER_MM2
+            worst = int(np.argmax(idx))
+            rate = row["wear_rate_mean"] * 1e3 / 2
+            paper = PAPER_TABLE4[d].get(ph)
+            p_idx = f"{paper[0][0]} ± {paper[0][1]}" if paper else "–"
+            p_rate = f"{paper[1][0]} ± {paper[1][1]}" if paper else "–"
+            lines.append(f"| {ph} | {d.upper()} | {idx.mean():.2f} ± {std.mean():.2f} | "
+                         f"{idx[worst]:.2f} ± {std[worst]:.2f} (axle {worst + 1}) | {p_idx} | "
+                         f"{rate.mean():.3f} | {p_rate} | {row['creep_mean'].mean() * 100:.2f} | "
+                         f"{row['tangential_force_mean'].mean() / 1e3:.1f} |")
+    return "\n".join(lines)
+
+
+def _figures(runs: dict, name: str, out: Path) -> list[str]:
+    pair = {"DC": runs[(name, "dc")], "AC": runs[(name, "ac")]}
+    fig = out / "figures"
+    files = [plot_speed(pair, fig / f"{name}_speed.png")]
+    for q in ("creep", "traction", "wear_index"):
+        files.append(plot_axles(pair, q, fig / f"{name}_{q}.png"))
+        files.append(plot_axles(pair, q, fig / f"{name}_{q}_zoom_dry_wet.png", (8.0, 20.0)))
+        if "dry-wet-dry" in name:
+            files.append(plot_axles(pair, q, fig / f"{name}_{q}_zoom_wet_dry.png", (18.0, 30.0)))
+    files.append(plot_creep_trajectory(pair, fig / f"{name}_trajectory_axle1.png", axle=0))
+    files.append(plot_phase_bars({k: v.phase_statistics() for k, v in pair.items()},
+                                 fig / f"{name}_wear_bars.png"))
+    files.append(plot_spectrum(pair, fig / f"{name}_spectrum_dry_wet.png", (10.0, 18.0),
+                               marks={"paper bogie pitch": PAPER_BOGIE_PITCH_HZ}))
+    return [str(Path(f).relative_to(out)) for f in files]
+
+
+def write_report(out, drives=DRIVES, scenarios=SCENARIOS, step: float = 1e-3,
+                 log=print) -> Path:
+    """Run the study and write out/wear_report.md with figures/ and runs/ beside it."""
+    out = Path(out)
+    t0 = time.perf_counter()
+    runs = run_all(out, drives, scenarios, step, log)
+    wall = time.perf_counter() - t0
+    lines = ["# Dry-wet-dry wear study: AC against DC", "",
+             "Generated by `exuloco study wear` (studies/wear_study.py). Locomotive: GT46Ace "
+             "parameter set (docs/), 45 km/h, notch 8, train resistance 90 % of the notch-8 "
+             "effort at 45 km/h (the paper's 480 kN cannot be hauled at 45 km/h by a 3.2 MW "
+             "locomotive, docs/STUDY.md). Friction changes for all wheels at once at 10 s (and back "
+             "at 20 s). Statistics exclude the first 5 s; per-axle forces are for both wheels, "
+             "wear index and creep per contact.", "",
+             "## Runs", "", "| scenario | drive | simulated [s] | solver wall [s] | wall / simulated |"
+             " final speed [km/h] |", "|---|---|---|---|---|---|"]
+    for (name, d), r in runs.items():
+        lines.append(f"| {name} | {d.upper()} | {r.simulated_time:.0f} | {r.wall_time:.1f} | "
+                     f"{r.wall_time / r.simulated_time:.3f} | {r['vehicle_speed'][-1] * 3.6:.2f} |")
+    lines += ["", f"Whole study: {wall:.0f} s wall including building, saving and plotting.", ""]
+    main_wd = next((s for s in scenarios if s.startswith("dry-wet-dry")), None)
+    main_dw = next((s for s in scenarios if s.startswith("dry-wet") and "dry-wet-dry" not in s),
+                   None)
+    if main_wd and main_dw and all((s, d) in runs for s in (main_wd, main_dw) for d in DRIVES):
+        lines += ["## The paper's claims, checked", "",
+                  f"From `{main_dw}` and `{main_wd}`.", "", "| claim | ours | agree? |",
+                  "|---|---|---|"]
+        for c in claims(runs, main_wd, main_dw):
+            lines.append(f"| {c['claim']} | {c['ours']} | {'yes' if c['agree'] else '**no**'} |")
+        lines.append("")
+    for name in scenarios:
+        if not all((name, d) in runs for d in DRIVES):
+            continue
+        lines += [f"## {name}", "", "### Table 4, ours beside the paper's", "", _table4(runs, name),
+                  "", "### Figures", ""]
+        for f in _figures(runs, name, out):
+            lines.append(f"![{Path(f).stem}]({f})")
+        lines.append("")
+    lines += ["## Discussion", "", DISCUSSION]
+    summary = {f"{n}-{d}": r.summary() for (n, d), r in runs.items()}
+    write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    return write_text(out / "wear_report.md", "\n".join(lines) + "\n")
+
+
+DISCUSSION = """\
+- **Wet sets.** The paper's Table 3 wet set has kS = 0.75 > kA = 0.4 (against Polach's rule
+  kS <= kA) and keeps the adhesion high at small creep: under notch-8 traction no axle reaches
+  the 4 % creep limit on it, so the paper's described transient (creep held at 4 %, wear index
+  about 13 N/mm²) cannot come from that set. Polach's 2005 wet set does reach the limit, on the
+  leading axle of each bogie first (load transfer under traction), which is what the paper
+  describes; our main comparison uses it and the paper's set is shown as a check.
+- **Per contact or per axle.** The paper's Table 4 pairs fit wear rate = k0 x index per contact;
+  our table lists the wear index per contact and the wear rate per contact (axle value / 2).
+- **AC against DC.** Both drives here take the same creep-controller command and both track a
+  torque step within milliseconds (FOC current loops 100 Hz, DC armature loop 20 Hz), far faster
+  than the creep and bogie dynamics, so at the wheel they deliver almost the same torque: the
+  10-20 % traction difference and the 20 s longer settling that the paper reports for its AC
+  model do not follow from the physics of the drives themselves. They would follow from a
+  different creep controller or envelope per drive, which the paper does not describe; in our
+  model that is a parameter (`CreepControllerParameters`), not a property of the motor.
+"""
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, required=True)
+    args = parser.parse_args(argv)
+    print(write_report(args.out))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
