@@ -20,6 +20,63 @@ def _contact_curves(args) -> int:
     return 0
 
 
+class ProgressBar:
+    """A one-line progress bar on stderr: simulated time against the duration."""
+
+    def __init__(self, label: str, width: int = 30, stream=None):
+        self.label, self.width = label, width
+        self.stream = stream if stream is not None else sys.stderr
+
+    def __call__(self, t: float, duration: float) -> None:
+        done = min(max(t / duration, 0.0), 1.0)
+        bar = "#" * int(done * self.width)
+        self.stream.write(f"\r{self.label} [{bar:<{self.width}}] {t:5.1f}/{duration:g} s")
+        if done >= 1.0:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+def _simulate(args) -> int:
+    import json
+
+    from exuloco.simulation import simulate
+
+    progress = None if args.quiet else ProgressBar(f"{args.scenario} {args.drive.upper()}")
+    result = simulate(args.scenario, drive=args.drive, params=args.params,
+                      fidelity=args.fidelity, step=args.step_ms / 1e3, progress=progress)
+    summary = result.summary()
+    if args.out is not None:
+        result.save(args.out)
+    if args.json:
+        print(json.dumps(summary))
+        return 0
+    print(f"{summary['drive'].upper()} on {summary['scenario']} ({summary['fidelity']}): "
+          f"{summary['simulated_time_s']:.0f} s simulated in {summary['wall_time_s']:.2f} s "
+          f"(wall/simulated {summary['real_time_factor']:.3f}); final speed "
+          f"{summary['final_speed_kmh']:.2f} km/h")
+    print(f"{'phase':>14s} {'axle':>4s} {'creep %':>8s} {'traction kN':>11s} "
+          f"{'wear index N/mm2':>16s} {'wear g/s':>9s}")
+    for name, row in summary["phases"].items():
+        for axle in range(6):
+            print(f"{name:>14s} {axle + 1:>4d} {row['creep_percent_mean'][axle]:8.3f} "
+                  f"{row['traction_kN_mean'][axle]:11.2f} {row['wear_index_mean'][axle]:16.3f} "
+                  f"{row['wear_rate_g_s_mean'][axle]:9.3f}")
+    print("wear mass per axle [g]: " + ", ".join(f"{m:.2f}" for m in summary["wear_mass_g"]))
+    if args.out is not None:
+        print(f"written: {args.out}")
+    return 0
+
+
+def _study(args) -> int:
+    if args.study == "wear":
+        from studies.wear_study import write_report
+        print(write_report(args.out))
+    elif args.study == "controllers":
+        from studies.controller_design import write_report
+        print(write_report(args.out))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="exuloco", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -28,6 +85,23 @@ def build_parser() -> argparse.ArgumentParser:
     curves.add_argument("--params", default="gt46ace", help="parameter set name")
     curves.add_argument("--conditions", nargs="*", help="friction conditions (default: all)")
     curves.set_defaults(func=_contact_curves)
+
+    sim = sub.add_parser("simulate", help="run one scenario with one drive")
+    sim.add_argument("--drive", choices=("ac", "dc"), default="dc")
+    sim.add_argument("--scenario", default="dry-wet-dry",
+                     help="preset name (dry-wet, dry-wet-dry, ...-polach, ...-track)")
+    sim.add_argument("--fidelity", choices=("averaged", "switching"), default="averaged")
+    sim.add_argument("--params", default="gt46ace", help="parameter set name")
+    sim.add_argument("--step-ms", type=float, default=1.0, help="mechanical step [ms]")
+    sim.add_argument("--out", type=Path, help="write series.npz, summary.json, phases.csv here")
+    sim.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    sim.add_argument("--quiet", action="store_true", help="no progress bar")
+    sim.set_defaults(func=_simulate)
+
+    study = sub.add_parser("study", help="run a study and write its Markdown report")
+    study.add_argument("study", choices=("wear", "controllers"))
+    study.add_argument("--out", type=Path, required=True, help="output folder")
+    study.set_defaults(func=_study)
     return parser
 
 
@@ -38,6 +112,9 @@ def main(argv=None) -> int:
     except (ValueError, KeyError, TypeError) as err:
         print(f"exuloco {args.command}: error: {err}", file=sys.stderr)
         return 2
+    except RuntimeError as err:  # SimulationDiverged, ModelDivergence: nothing was written
+        print(f"exuloco {args.command}: simulation failed: {err}", file=sys.stderr)
+        return 3
 
 
 if __name__ == "__main__":

@@ -122,7 +122,13 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
         return torque
 
     chain.start(sc.initial_speed, np.full(AXLES, sc.initial_speed / p.wheel_radius))
-    model = build_locomotive(p, friction=sc.friction, torque=hook,
+    # track positions count from axle 1 at t = 0 (TrackSchedule); the model's from the body CG
+    origin = p.axle_positions[0]
+
+    def friction(t, positions):
+        return sc.friction.conditions(t, np.asarray(positions) - origin)
+
+    model = build_locomotive(p, friction=friction, torque=hook,
                              initial_speed=sc.initial_speed, load_force=sc.load_force,
                              load_mass=sc.load_mass)
     start = model.current_state()
@@ -138,12 +144,13 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
     wall = _time.perf_counter() - t0
     if progress is not None:
         progress(sc.duration, sc.duration)
-    series = _series(out, record, chain, model, every)
+    series = _series(out, record, chain, every, origin, sc.friction, p)
     return Results(series.pop("t"), series, sc, drive=chain.kind, fidelity=fidelity, params=p,
                    wall_time=wall)
 
 
-def _series(out: dict, record: list, chain: TractionChain, model, every: int) -> dict:
+def _series(out: dict, record: list, chain: TractionChain, every: int, origin: float,
+            schedule, params: LocomotiveParameters) -> dict:
     """Align the mechanics (one row per step start) with the chain record; decimate; add wear."""
     t = out["t"]
     rec_t = np.array([r[0] for r in record])
@@ -160,8 +167,9 @@ def _series(out: dict, record: list, chain: TractionChain, model, every: int) ->
     for part in ("body", "bogie1", "bogie2"):
         for k, name in enumerate(("x", "z", "pitch")):
             series[f"{part}_{name}"] = out[part][rows, k]
-    for name in ("creep", "normal_force", "tangential_force", "angular_speed", "position"):
+    for name in ("creep", "normal_force", "tangential_force", "angular_speed"):
         series[name] = out[name][rows]
+    series["position"] = out["position"][rows] - origin  # track position, axle 1 at 0 at t = 0
     series["wheelset_z"] = out["wheelset_z"][rows]
     series["wheel_torque"] = out["torque"][rows]
     series["torque_request"] = np.array([record[j][2] for j in sel])
@@ -172,13 +180,12 @@ def _series(out: dict, record: list, chain: TractionChain, model, every: int) ->
     for k, name in enumerate(drive.state_names):
         series[f"drive_{name}"] = x[:, k, :]
     codes = {name: i for i, name in enumerate(CONDITION_NAMES)}
-    friction = model._friction
     series["friction_code"] = np.array(
-        [[codes.get(c.name, -1) for c in friction(tt, pos)]
+        [[codes[c] for c in schedule.conditions(tt, pos)]
          for tt, pos in zip(series["t"], series["position"])], dtype=np.int16)
     if not all(np.all(np.isfinite(v)) for v in series.values()):
         name = next(k for k, v in series.items() if not np.all(np.isfinite(v)))
         row = np.argwhere(~np.isfinite(series[name]))[0]
         axle = f" on axle {row[1] + 1}" if len(row) > 1 else ""
         raise SimulationDiverged(f"non-finite {name}{axle} at t = {series['t'][row[0]]:.6g} s")
-    return add_wear(series, model.params)
+    return add_wear(series, params)

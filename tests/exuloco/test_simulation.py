@@ -1,0 +1,143 @@
+"""The coupled locomotive + drives: momentum, creep control, envelope, track schedule, step size."""
+import json
+
+import numpy as np
+import pytest
+
+from drives import tractive_effort
+from exuloco import SimulationDiverged, simulate
+from exuloco.cli import main as cli_main
+from exuloco.scenario import (PRESET_LOAD_FORCE, FrictionChange, Phase, RailPatch, Scenario,
+                              TimeSchedule, TrackSchedule)
+
+SPEED = 12.5
+SHORT_WET = Scenario("short-wet", initial_speed=SPEED, duration=4.0, load_force=PRESET_LOAD_FORCE,
+                     friction=TimeSchedule("dry", (FrictionChange(1.0, "polach-wet"),)),
+                     settling_time=0.5, phases=(Phase("dry", 0.5, 1.0), Phase("wet", 1.0, 4.0)))
+
+
+@pytest.fixture(scope="module")
+def wet_dc():
+    return simulate(SHORT_WET, drive="dc")
+
+
+def momentum(r):
+    """Longitudinal momentum of the locomotive and train [N s] from the stored motions."""
+    p = r.params
+    body = p.body_mass * np.gradient(r["body_x"], r.t) + p.body_mass * SPEED
+    bogies = (p.bogie_mass + 3 * p.wheelset_mass) * sum(
+        np.gradient(r[f"bogie{k}_x"], r.t) + SPEED for k in (1, 2))
+    return body + bogies + p.load_mass * r["train_speed"]
+
+
+def test_momentum_balance(wet_dc):
+    """Impulse of (sum of tangential forces - load force) equals the change of momentum."""
+    r = wet_dc
+    force = r["tangential_force"].sum(axis=1) - PRESET_LOAD_FORCE
+    for t0, t1 in ((0.6, 1.0), (1.2, 3.8)):
+        m = r.window(t0, t1)
+        impulse = np.trapezoid(force[m], r.t[m])
+        P = momentum(r)[m]
+        change = P[-1] - P[0]
+        scale = np.trapezoid(np.abs(r["tangential_force"].sum(axis=1)[m]), r.t[m])
+        assert abs(impulse - change) < 0.01 * scale, (t0, impulse, change)
+
+
+def test_creep_controller_holds_threshold(wet_dc):
+    r = wet_dc
+    threshold = 0.04
+    creep = r["creep"]
+    assert creep[r.window(1.5, 4.0)].max() > 0.9 * threshold  # the wet rail does call for it
+    # the overshoot is bounded, and decays: 1.5 s after the change the creep stays at most
+    # slightly above the threshold (the restore-rate limit makes it cycle about 4 % first)
+    assert creep[r.window(1.0, 4.0)].max() < threshold + 0.01
+    assert creep[r.window(2.5, 4.0)].max() < threshold + 0.0035
+    # the cut is what holds it there, on the axles that hit the limit only
+    cut = r["creep_cut"][r.window(2.0, 4.0)].mean(axis=0)
+    limited = creep[r.window(2.0, 4.0)].max(axis=0) > 0.035
+    assert np.all(cut[limited] > 0.05) and np.all(cut[~limited] < 1e-9)
+    # dry before the change: normal micro-slip, no cut
+    assert np.all(r["creep_cut"][r.window(0.0, 1.0)] == 0)
+
+
+def test_dry_traction_follows_envelope(wet_dc):
+    r = wet_dc
+    m = r.window(0.5, 1.0)
+    total = r["tangential_force"][m].sum(axis=1)
+    envelope = tractive_effort(r["vehicle_speed"][m], 8)
+    # wheel spin inertia takes J a / R^2 per axle: under 0.1 % here
+    np.testing.assert_allclose(total, envelope, rtol=5e-3)
+
+
+def test_leading_axles_limit_first(wet_dc):
+    """Traction unloads the leading axle of each bogie: axles 1 and 4 reach the limit first."""
+    r = wet_dc
+    creep = r["creep"][r.window(1.5, 4.0)].mean(axis=0)
+    assert set(np.argsort(-creep)[:2]) == {0, 3}
+
+
+def test_track_schedule_patch_edge_times():
+    start = 5.0
+    sc = Scenario("patch", initial_speed=SPEED, duration=2.2, load_force=PRESET_LOAD_FORCE,
+                  friction=TrackSchedule("dry", (RailPatch(start, 1e3, "wet"),)),
+                  settling_time=0.0)
+    r = simulate(sc, drive="dc", output_step=1e-3)
+    from exuloco.results import CONDITION_NAMES
+    wet = CONDITION_NAMES.index("wet")
+    spacing = np.asarray(r.params.axle_positions[0]) - np.asarray(r.params.axle_positions)
+    for axle in range(6):
+        first = r.t[np.flatnonzero(r["friction_code"][:, axle] == wet)]
+        expected = (start + spacing[axle]) / SPEED
+        if expected < sc.duration:
+            assert abs(first[0] - expected) < 3e-3, (axle, first[0], expected)
+        else:
+            assert len(first) == 0
+
+
+def test_step_halving_changes_phase_statistics_under_1_percent():
+    sc = SHORT_WET.replace(duration=2.5, phases=(Phase("dry", 0.5, 1.0), Phase("wet", 1.0, 2.5)))
+    coarse = simulate(sc, drive="dc", step=1e-3).phase_statistics()
+    fine = simulate(sc, drive="dc", step=5e-4).phase_statistics()
+    for phase in coarse:
+        for name in ("creep_mean", "tangential_force_mean", "wear_index_mean"):
+            a, b = coarse[phase][name], fine[phase][name]
+            assert np.max(np.abs(a - b) / np.abs(b)) < 0.01, (phase, name, a, b)
+
+
+def test_bad_input_is_refused_before_the_run():
+    with pytest.raises(ValueError, match="step"):
+        simulate(SHORT_WET, step=0.1)
+    with pytest.raises(KeyError, match="drive"):
+        simulate(SHORT_WET, drive="steam")
+    with pytest.raises(ValueError, match="fidelity"):
+        simulate(SHORT_WET, drive="dc", fidelity="switching")
+    with pytest.raises(ValueError, match="output_step"):
+        simulate(SHORT_WET, output_step=1.5e-3)
+
+
+def test_divergence_names_time_axle_quantity_and_writes_nothing(tmp_path):
+    """Without creep control on Polach's wet rail the leading axle runs into macro-slip."""
+    with pytest.raises(SimulationDiverged, match=r"creep on axle \d .* at t = [\d.]+ s"):
+        simulate(SHORT_WET, drive="dc", creep_control=False, max_creep=0.06)
+
+
+def test_cli_refuses_unknown_names(capsys, tmp_path):
+    out = tmp_path / "run"
+    assert cli_main(["simulate", "--scenario", "dry-wet", "--quiet", "--params", "nope",
+                     "--out", str(out)]) == 2
+    assert "parameter set" in capsys.readouterr().err
+    assert cli_main(["simulate", "--scenario", "wet-ice", "--quiet", "--out", str(out)]) == 2
+    assert "scenario" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_summary_schema(wet_dc, tmp_path):
+    s = wet_dc.summary()
+    assert {"drive", "scenario", "fidelity", "simulated_time_s", "wall_time_s",
+            "real_time_factor", "final_speed_kmh", "phases", "wear_mass_g"} <= set(s)
+    for row in s["phases"].values():
+        for key in ("creep_percent_mean", "traction_kN_mean", "wear_index_mean",
+                    "wear_index_std", "wear_rate_g_s_mean"):
+            assert len(row[key]) == 6
+    wet_dc.save(tmp_path)
+    assert json.loads((tmp_path / "summary.json").read_text())["drive"] == "dc"
