@@ -64,7 +64,7 @@ class TractionChain:
     notch : throttle notch 0-8
     params : LocomotiveParameters (wheel radius [m], gear ratio [1])
     fidelity : "averaged" | "switching" (AC only)
-    controller : CreepControllerParameters (threshold 4 %, ...)
+    controller : CreepControllerParameters (default: its gains, threshold = params.creep_threshold)
     creep_control : False runs without the creep controller (torque = request)
     substep : RK4 sub-step of the drives [s] (default by drive, ``SUBSTEP_TIME``)
     """
@@ -82,7 +82,9 @@ class TractionChain:
         self.envelope = EnvelopeParameters(wheel_radius=p.wheel_radius, gear_ratio=p.gear_ratio,
                                            axle_count=self.axles)
         motor_torque(0.0, notch, self.envelope)  # validates the notch now
-        self.controller_params = controller or CreepControllerParameters()
+        # the threshold is a locomotive parameter (Table 1); the gains are the controller's
+        self.controller_params = controller or CreepControllerParameters(
+            threshold=p.creep_threshold)
         self.controllers = [CreepController(self.controller_params) for _ in range(self.axles)]
         self.creep_control = bool(creep_control)
         self.substep = substep if substep is not None else SUBSTEP_TIME[(self.kind, fidelity)]
