@@ -1,0 +1,51 @@
+"""Real-time factors (wall / simulated time) of the coupled locomotive + drive simulation.
+
+Run: ``.venv/bin/python benchmarks/bench_simulation.py [--switching] [--duration S]``.
+For each study case (scenario x drive) it prints the solver wall time, the wall time including
+building and post-processing, and wall / simulated. Targets (issue 5, 2 cores): 50 s of
+dry-wet-dry under 5 s for DC and AC averaged; AC switching under 10 min for 50 s.
+Speed is never asserted in the tests; the figures measured go into the README.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")
+os.environ.setdefault("EXUDYN_NO_USER_SETTINGS", "1")
+
+from exuloco import simulate  # noqa: E402
+from exuloco.scenario import scenario  # noqa: E402
+
+CASES = [("dry-wet-dry-polach", "dc", "averaged"), ("dry-wet-dry-polach", "ac", "averaged"),
+         ("dry-wet-polach", "dc", "averaged"), ("dry-wet-polach", "ac", "averaged"),
+         ("dry-wet-dry", "dc", "averaged"), ("dry-wet-dry", "ac", "averaged")]
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--switching", action="store_true", help="add AC with the switching "
+                        "inverter (long)")
+    parser.add_argument("--duration", type=float, help="simulated seconds of the switching case "
+                        "(default 50; the RTF is per simulated second)")
+    args = parser.parse_args(argv)
+    cases = list(CASES)
+    if args.switching:
+        cases.append(("dry-wet-dry-polach", "ac", "switching"))
+    print(f"{'scenario':>20s} {'drive':>5s} {'fidelity':>9s} {'sim s':>6s} {'solver s':>9s} "
+          f"{'total s':>8s} {'wall/sim':>9s}")
+    for name, drive, fidelity in cases:
+        sc = scenario(name)
+        if fidelity == "switching" and args.duration:
+            sc = sc.replace(duration=args.duration, phases=tuple(
+                p for p in sc.phases if p.t_end <= args.duration))
+        t0 = time.perf_counter()
+        r = simulate(sc, drive=drive, fidelity=fidelity)
+        total = time.perf_counter() - t0
+        print(f"{name:>20s} {drive:>5s} {fidelity:>9s} {r.simulated_time:6.0f} "
+              f"{r.wall_time:9.2f} {total:8.2f} {total / r.simulated_time:9.4f}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
