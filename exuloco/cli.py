@@ -70,10 +70,40 @@ def _simulate(args) -> int:
 def _study(args) -> int:
     if args.study == "wear":
         from studies.wear_study import write_report
-        print(write_report(args.out))
+        print(write_report(args.out, reuse=args.reuse))
     elif args.study == "controllers":
         from studies.controller_design import write_report
         print(write_report(args.out))
+    return 0
+
+
+def _sweep(args) -> int:
+    from exuloco.sweep import SERIAL, parse_grid, sweep
+
+    grid = parse_grid(args.param or [])
+    if args.duration is not None:
+        grid["duration"] = [args.duration]
+    if not grid:
+        raise ValueError("give at least one --param NAME=VALUES (or --duration S)")
+    drives = [d.strip() for d in args.drive.split(",") if d.strip()]
+    client = SERIAL if args.serial else args.scheduler
+    options = {"step": args.step_ms / 1e3}
+    table = sweep(args.scenario, grid, drive=drives, params=args.params, client=client,
+                  out=args.out, progress=not args.quiet, options=options, workers=args.workers)
+    print(f"{len(table.cases)} cases: {table.ran} run, {table.reused} read back, "
+          f"{len(table.failed)} failed")
+    names = table.columns[1:table.columns.index("drive")]  # the override columns
+    for case in table.cases:
+        outcome = table.outcomes[case.case_id]
+        values = " ".join(f"{n}={case.overrides.get(n)}" for n in names)
+        if outcome["status"] == "ok":
+            mass = sum(outcome["summary"]["wear_mass_g"])
+            detail = f"wear {mass:.3f} g (6 axles), {outcome['wall_time_s']:.1f} s"
+        else:
+            detail = f"FAILED: {outcome['error']}"
+        print(f"  {case.case_id} {case.drive.upper()} {values}: {detail}")
+    for path in table.files:
+        print(f"written: {path}")
     return 0
 
 
@@ -101,7 +131,59 @@ def build_parser() -> argparse.ArgumentParser:
     study = sub.add_parser("study", help="run a study and write its Markdown report")
     study.add_argument("study", choices=("wear", "controllers"))
     study.add_argument("--out", type=Path, required=True, help="output folder")
+    study.add_argument("--reuse", action="store_true",
+                       help="wear: load runs already saved in OUT/runs instead of re-running")
     study.set_defaults(func=_study)
+
+    sw = sub.add_parser("sweep", help="run a parameter sweep on Dask; write sweep.csv")
+    sw.add_argument("--scenario", default="dry-wet-polach", help="base preset name")
+    sw.add_argument("--drive", default="dc", help="drives, comma separated (ac,dc)")
+    sw.add_argument("--param", action="append", metavar="NAME=VALUES",
+                    help="a grid axis: NAME=a:b:n (linspace) or NAME=v1,v2,...; repeat to "
+                    "cross (names: any LocomotiveParameters or Scenario field, speed_kmh, "
+                    "wet_condition, wet_patch_length_m, fidelity, step, max_creep, ...)")
+    sw.add_argument("--params", default="gt46ace", help="base parameter set name")
+    sw.add_argument("--duration", type=float, help="cut the scenario at S seconds (phases "
+                    "clipped, later ones dropped)")
+    sw.add_argument("--step-ms", type=float, default=1.0, help="mechanical step [ms]")
+    sw.add_argument("--out", type=Path, required=True,
+                    help="sweep.csv, sweep.parquet, cases/<id>/ (finished cases are reused)")
+    sw.add_argument("--scheduler", metavar="ADDR", help="Dask scheduler tcp://HOST:PORT "
+                    "(default: a local cluster)")
+    sw.add_argument("--workers", type=int, help="local cluster worker processes (default: "
+                    "one per core)")
+    sw.add_argument("--serial", action="store_true", help="no Dask: run the cases one after "
+                    "another in this process")
+    sw.add_argument("--quiet", action="store_true", help="no progress bar")
+    sw.set_defaults(func=_sweep)
+    # modes: modal analysis (exuloco.modal) and the Table 2 report (studies/modal_validation.py)
+    def _modes(args) -> int:
+        import contextlib
+        import json
+
+        with contextlib.redirect_stdout(sys.stderr):  # Exudyn announces settings on stdout
+            from studies.modal_validation import format_summary, modes_summary, write_report
+        if args.report is not None:
+            path = write_report(args.report, args.params, args.speed_kmh)
+            print(path, file=sys.stderr if args.json else sys.stdout)
+        summary = modes_summary(args.params, args.speed_kmh)
+        if args.json:
+            print(json.dumps(summary))
+        elif args.report is None:
+            print(format_summary(summary))
+        return 0
+
+    modes = sub.add_parser("modes", help="modes at a running point (damped, with creep) "
+                           "beside the paper's Table 2; Markdown report")
+    modes.add_argument("--params", default="gt46ace", help="parameter set name (gt46ace, "
+                       "gt46ace-table2)")
+    modes.add_argument("--speed-kmh", type=float, default=45.0, help="running speed [km/h] "
+                       "with the notch-8 torque; 0 = at rest, undamped (not with --report)")
+    modes.add_argument("--report", type=Path, metavar="DIR", help="write DIR/modal_report.md "
+                       "and its PNGs; print its path (to stderr with --json)")
+    modes.add_argument("--json", action="store_true", help="print one JSON object: modes, "
+                       "paper_table2, operating_point")
+    modes.set_defaults(func=_modes)
     return parser
 
 

@@ -22,6 +22,7 @@ import numpy as np
 from contact.wear import N_PER_MM2
 from exuloco import simulate
 from exuloco.io import write_text
+from exuloco.results import Results
 from exuloco.result_plots import (plot_axles, plot_creep_trajectory, plot_phase_bars, plot_speed,
                                   plot_spectrum, spectrum)
 from exuloco.scenario import scenario
@@ -44,14 +45,22 @@ PAPER_BOGIE_PITCH_HZ = 3.55
 
 
 def run_all(out: Path, drives=DRIVES, scenarios=SCENARIOS, step: float = 1e-3,
-            log=print) -> dict:
-    """Simulate every (scenario, drive); save each under out/runs/<scenario>-<drive>/."""
+            log=print, reuse: bool = False) -> dict:
+    """Simulate every (scenario, drive); save each under out/runs/<scenario>-<drive>/.
+
+    With ``reuse`` a run already saved there (complete: its summary.json exists) is loaded
+    instead of simulated again."""
     runs = {}
     for name in scenarios:
         for drive in drives:
+            folder = out / "runs" / f"{name}-{drive}"
+            if reuse and (folder / "summary.json").exists():
+                runs[(name, drive)] = Results.load(folder)
+                log(f"{name:>20s} {drive.upper()}: reused {folder}")
+                continue
             t0 = time.perf_counter()
             r = simulate(scenario(name), drive=drive, step=step)
-            r.save(out / "runs" / f"{name}-{drive}")
+            r.save(folder)
             runs[(name, drive)] = r
             log(f"{name:>20s} {drive.upper()}: {r.simulated_time:.0f} s simulated in "
                 f"{time.perf_counter() - t0:.1f} s (solver {r.wall_time:.1f} s)")
@@ -103,14 +112,17 @@ def claims(runs: dict, wet_dry: str, dry_wet: str) -> list[dict]:
                         f"{traction['ac']:.1f} kN (AC/DC = {ratio:.3f}); paper DC 48.5, AC 57.4",
                 "agree": bool(1.1 <= ratio <= 1.2)})
     for d in DRIVES:
-        st = stats[d]
-        rate = {ph: st[ph]["wear_rate_mean"].sum() for ph in st}
-        worst = max(rate, key=rate.get)
-        out.append({"claim": f"dry to wet is the most damaging transient ({d.upper()})",
-                    "ours": "mean wear rate of the locomotive per phase [g/s]: " + ", ".join(
-                        f"{ph} {v * 1e3:.2f}" for ph, v in rate.items())
-                    + f"; wet transient / dry steady = {rate['wet transient'] / rate['dry steady']:.1f}",
-                    "agree": worst == "wet transient"})
+        r = runs[(wet_dry, d)]
+        index = r["wear_index"].mean(axis=1) / N_PER_MM2  # axle mean, per contact
+        mean = {w: float(index[r.window(*w)].mean()) for w in ((5.0, 10.0), (10.0, 18.0),
+                                                                (20.0, 28.0))}
+        dry, on_wet, on_dry = mean[(5.0, 10.0)], mean[(10.0, 18.0)], mean[(20.0, 28.0)]
+        out.append({"claim": f"dry to wet is the most damaging transient, about 5x steady dry "
+                             f"({d.upper()})",
+                    "ours": f"mean wear index (axle mean): dry steady {dry:.2f}, dry to wet "
+                            f"10-18 s {on_wet:.2f}, wet to dry 20-28 s {on_dry:.2f} N/mm²; "
+                            f"dry to wet / dry steady = {on_wet / dry:.1f}",
+                    "agree": bool(on_wet > on_dry and on_wet > 2 * dry)})
     for d in DRIVES:
         r = runs[(wet_dry, d)]
         peak = r["wear_index"][r.window(20.0, 25.0)].max() / N_PER_MM2
@@ -123,7 +135,13 @@ def claims(runs: dict, wet_dry: str, dry_wet: str) -> list[dict]:
     out.append({"claim": "AC takes longer to settle after dry to wet (paper: DC ~10 s, AC ~30 s)",
                 "ours": f"total traction within 2 % of its final value after DC {settle['dc']:.1f} s,"
                         f" AC {settle['ac']:.1f} s",
-                "agree": bool(settle["ac"] > settle["dc"])})
+                "agree": bool(settle["ac"] > 1.2 * settle["dc"] + 0.5)})
+    mass = {d: runs[(wet_dry, d)].wear_mass().sum() * 1e3 for d in DRIVES}
+    out.append({"claim": "AC wears about 60 % more rail overall than DC (paper's conclusion)",
+                "ours": f"wear mass after settling, whole locomotive, {wet_dry}: DC "
+                        f"{mass['dc']:.1f} g, AC {mass['ac']:.1f} g (AC/DC = "
+                        f"{mass['ac'] / mass['dc']:.3f})",
+                "agree": bool(mass["ac"] > 1.3 * mass["dc"])})
     f_ac = dominant_frequency(ac, (10.0, 18.0))
     f_dc = dominant_frequency(dc, (10.0, 18.0))
     pitch = bogie_pitch_frequencies(ac.params)
@@ -178,11 +196,12 @@ def _figures(runs: dict, name: str, out: Path) -> list[str]:
 
 
 def write_report(out, drives=DRIVES, scenarios=SCENARIOS, step: float = 1e-3,
-                 log=print) -> Path:
-    """Run the study and write out/wear_report.md with figures/ and runs/ beside it."""
+                 log=print, reuse: bool = False) -> Path:
+    """Run the study and write out/wear_report.md with figures/ and runs/ beside it
+    (``reuse``: load runs already saved in out/runs instead of simulating them again)."""
     out = Path(out)
     t0 = time.perf_counter()
-    runs = run_all(out, drives, scenarios, step, log)
+    runs = run_all(out, drives, scenarios, step, log, reuse)
     wall = time.perf_counter() - t0
     lines = ["# Dry-wet-dry wear study: AC against DC", "",
              "Generated by `exuloco study wear` (studies/wear_study.py). Locomotive: GT46Ace "
@@ -243,8 +262,9 @@ DISCUSSION = """\
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument("--reuse", action="store_true", help="load runs saved in OUT/runs")
     args = parser.parse_args(argv)
-    print(write_report(args.out))
+    print(write_report(args.out, reuse=args.reuse))
     return 0
 
 
