@@ -919,84 +919,10 @@ def _results(model, record) -> dict:
 
 
 # --------------------------------------------------------------------------------------------
-# linearisation
+# linearisation: moved to exuloco.modal; re-exported here (lazily, modal imports this module)
 # --------------------------------------------------------------------------------------------
-def linearize(model: LocomotiveModel) -> dict:
-    """M, K, D of Exudyn's ODE2 system at the model's initial state (``ComputeLinearizedSystem``).
-
-    K and D are the derivatives of the negative right-hand side (so M q'' + D q' + K q = 0 for
-    small motions); creep enters D only (it depends on velocities).
-    """
-    sd = model.mbs.systemData
-    q0, v0 = model.initial["q"], model.initial["v"]
-    for cfg in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):
-        sd.SetODE2Coordinates(list(q0), configuration=cfg)
-        sd.SetODE2Coordinates_t(list(v0), configuration=cfg)
-    _push_variables(model, 0.0, q0, v0)
-    state = model.state_from_coordinates(0.0, np.asarray(q0), np.asarray(v0))
-    if np.any(state.normal_force <= 0):
-        raise ValueError("linearize: a wheelset is off the rail at the operating point "
-                         f"(normal forces {state.normal_force} N)")
-    mbs = model.mbs
-    for o in model.objects["contact"]:  # in contact the law is linear: use Exudyn's own
-        mbs.SetObjectParameter(o, "springForceUserFunction", 0)
-    try:
-        M, K, D = mbs.ComputeLinearizedSystem(_quiet_settings())
-    finally:
-        uf = model._keep[0]
-        for o in model.objects["contact"]:
-            mbs.SetObjectParameter(o, "springForceUserFunction", uf)
-    return {"M": np.asarray(M), "K": np.asarray(K), "D": np.asarray(D),
-            "labels": model.dof_labels}
-
-
-_KIND = {"x": "horizontal", "z": "vertical", "pitch": "pitch", "rotation": "spin"}
-
-
-def _mode_label(phi: np.ndarray, share: np.ndarray) -> str:
-    """Name a mode by the DOF group holding most of its kinetic energy."""
-    groups: dict[str, float] = {}
-    for i, name in enumerate(DOF_LABELS):
-        if name.startswith("body"):
-            g = "car body " + {"x": "longitudinal", "z": "vertical", "pitch": "pitch"}[name[5:]]
-        elif name.startswith("bogie"):
-            g = "bogies " + _KIND[name.split("_")[1]]
-        elif name.startswith("wheelset"):
-            g = "wheelsets " + _KIND[name.split("_")[1]]
-        else:
-            g = "train longitudinal (coupler)"
-        groups[g] = groups.get(g, 0.0) + share[i]
-    label = max(groups, key=groups.get)
-    if label.startswith("bogies"):
-        kind = label.split()[1]
-        idx = {"horizontal": (3, 6), "vertical": (4, 7), "pitch": (5, 8)}[kind]
-        a, b = share[idx[0]], share[idx[1]]
-        if min(a, b) < 0.2 * max(a, b):
-            label = f"bogie {1 if a > b else 2} {kind}"
-        else:
-            label += " in phase" if phi[idx[0]] * phi[idx[1]] > 0 else " in antiphase"
-    return label
-
-
-def modes(model: LocomotiveModel, lin: dict | None = None) -> list[dict]:
-    """Undamped modes from (M, K) of :func:`linearize`, sorted by frequency.
-
-    Each entry: ``frequency`` [Hz], ``label`` (the DOF group with most kinetic energy: car body
-    vertical/pitch/longitudinal, bogie(s) horizontal/vertical/pitch, wheelsets vertical/spin,
-    train), ``shares`` (the four largest kinetic-energy shares by DOF) and ``vector``. Rigid
-    modes (train translation, free wheel spins at rest) have frequency ~0.
-    """
-    from scipy.linalg import eigh
-    lin = lin or linearize(model)
-    M, K = lin["M"], 0.5 * (lin["K"] + lin["K"].T)
-    w2, vecs = eigh(K, M)
-    out = []
-    for j in range(len(w2)):
-        phi = vecs[:, j]
-        share = np.abs(phi * (M @ phi))
-        share = share / np.sum(share)
-        out.append({"frequency": math.sqrt(max(w2[j], 0.0)) / (2 * math.pi),
-                    "label": _mode_label(phi, share),
-                    "shares": {DOF_LABELS[i]: float(share[i]) for i in np.argsort(-share)[:4]},
-                    "vector": phi})
-    return out
+def __getattr__(name):
+    if name in ("linearize", "modes"):
+        from exuloco import modal
+        return getattr(modal, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -187,14 +187,36 @@ class LocomotiveParameters:
         return checked_replace(self, **changes)
 
     def describe(self) -> list[dict]:
-        """Rows of name, value, unit and source for every parameter."""
-        return describe_fields(self)
+        """Rows of name, value, unit and source for every parameter (a named set's own
+        sources, ``SET_SOURCES``, replace the defaults' for the fields it changed)."""
+        rows = describe_fields(self)
+        own = SET_SOURCES.get(self.name, {})
+        for row in rows:
+            if row["name"] in own and row["value"] == getattr(PARAMETER_SETS[self.name],
+                                                                row["name"]):
+                row["source"] = own[row["name"]]
+        return rows
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
 
 
-PARAMETER_SETS: dict[str, LocomotiveParameters] = {"gt46ace": LocomotiveParameters()}
+#: name of the set identified from the paper's Table 2 (studies/modal_validation.py)
+TABLE2_SET = "gt46ace-table2"
+TABLE2_SOURCE = "identified: least squares to paper Table 2, studies/modal_validation.py"
+#: output of ``studies.modal_validation.identify_table2_parameters()`` (running point 45 km/h,
+#: notch 8, dry); tests/studies/test_modal_validation.py checks that it still is
+TABLE2_VALUES = {"wheelset_mass": 3237.929, "body_pitch_inertia": 1.315095e6,
+                 "bogie_pitch_inertia": 2.246356e4, "traction_rod_height": 1.440258}
+
+PARAMETER_SETS: dict[str, LocomotiveParameters] = {
+    "gt46ace": LocomotiveParameters(),
+    TABLE2_SET: LocomotiveParameters(name=TABLE2_SET, **TABLE2_VALUES),
+}
+#: per-set sources of the fields that differ from the class default's source
+SET_SOURCES: dict[str, dict[str, str]] = {
+    TABLE2_SET: {name: TABLE2_SOURCE for name in TABLE2_VALUES},
+}
 
 
 def parameter_set(name: str) -> LocomotiveParameters:
