@@ -109,7 +109,11 @@ from exuloco.parameters import LocomotiveParameters
 
 os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")
 
-import exudyn as exu  # noqa: E402
+import contextlib  # noqa: E402
+import sys  # noqa: E402
+
+with contextlib.redirect_stdout(sys.stderr):  # Exudyn prints a NOTE on import: stdout is data
+    import exudyn as exu  # noqa: E402
 from exudyn.itemInterface import (LoadCoordinate, LoadMassProportional,  # noqa: E402
                                   MarkerBodiesRelativeTranslationCoordinate, MarkerBodyMass,
                                   MarkerBodyPosition, MarkerNodeCoordinate, Node1D,

@@ -79,8 +79,8 @@ class TractionChain:
         self.params = p = params if params is not None else LocomotiveParameters()
         self.axles = int(axles)
         self.notch = notch
-        self.envelope = EnvelopeParameters(wheel_radius=p.wheel_radius, gear_ratio=p.gear_ratio,
-                                           axle_count=self.axles)
+        # each axle gets its share of the locomotive's six-axle envelope, also on a rig
+        self.envelope = EnvelopeParameters(wheel_radius=p.wheel_radius, gear_ratio=p.gear_ratio)
         motor_torque(0.0, notch, self.envelope)  # validates the notch now
         # the threshold is a locomotive parameter (Table 1); the gains are the controller's
         self.controller_params = controller or CreepControllerParameters(
@@ -91,7 +91,8 @@ class TractionChain:
         if not self.substep > 0:
             raise ValueError(f"substep = {self.substep!r} s must be > 0")
         # the ramp acts on the locomotive's tractive effort; per motor torque it scales
-        self.ramp = RampLimiter(TRACTIVE_EFFORT_RATE / self.axles * p.wheel_radius / p.gear_ratio)
+        self.ramp = RampLimiter(TRACTIVE_EFFORT_RATE / self.envelope.axle_count * p.wheel_radius
+                                / p.gear_ratio)
         self.vdc = self.drive.nominal_dc_link_voltage
         self._gear = p.gear_ratio
         self._n_states = len(self.drive.state_names)
