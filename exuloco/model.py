@@ -92,12 +92,14 @@ Exudyn's own ODE2 right-hand side with d'Alembert forces (so no settling transie
 """
 from __future__ import annotations
 
+import contextlib
 import itertools
 import math
 import os
+import sys
 import time as _time
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
+from typing import Callable
 
 import numpy as np
 from scipy.optimize import brentq
@@ -109,9 +111,6 @@ from exuloco.parameters import LocomotiveParameters
 
 os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")
 
-import contextlib  # noqa: E402
-import sys  # noqa: E402
-
 with contextlib.redirect_stdout(sys.stderr):  # Exudyn prints a NOTE on import: stdout is data
     import exudyn as exu  # noqa: E402
 from exudyn.itemInterface import (LoadCoordinate, LoadMassProportional,  # noqa: E402
@@ -122,7 +121,7 @@ from exudyn.itemInterface import (LoadCoordinate, LoadMassProportional,  # noqa:
                                   ObjectConnectorCoordinateSpringDamper,
                                   ObjectConnectorCoordinateSpringDamperExt, ObjectGenericODE2,
                                   ObjectGround, ObjectMass1D, ObjectRigidBody2D,
-                                  ObjectRotationalMass1D, SensorNode, SensorObject)
+                                  ObjectRotationalMass1D)
 from exudyn.advancedUtilities import CreateSymbolicUserFunction  # noqa: E402
 
 esym = exu.symbolic
