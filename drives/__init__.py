@@ -4,7 +4,9 @@ Pure numpy/scipy (python-control for linearisation); knows nothing of Exudyn or 
 SI units throughout; every parameter carries its unit and source (``params.describe()``).
 Both drives share the interface of ``TractionDrive``: inputs (torque reference, motor speed,
 DC-link voltage), ``initial_state``, ``derivatives(t, x, u)``, ``outputs``, ``torque(x)`` and
-``linearize``.
+``linearize``. ``derivatives``, ``outputs`` and ``torque`` broadcast over a trailing axle
+dimension (x of shape (n_states, n), u of shape (3, n)); ``drives.stepping`` advances such a
+batch by one held-input step (``rk4_step``, ``exponential_step``).
 """
 from drives.ac_drive import ACDrive
 from drives.base import TractionDrive
@@ -19,6 +21,7 @@ from drives.induction_motor import (InductionMotor, InductionMotorParameters, Ra
                                     SteadyState, breakdown, equivalent_circuit_torque,
                                     rated_point, steady_state)
 from drives.inverter import FIDELITIES, Inverter, InverterParameters, voltage_limit
+from drives.stepping import check_finite, exponential_step, rk4_step
 
 __all__ = [
     "ACDrive", "CreepController", "CreepControllerParameters", "EnvelopeParameters",
@@ -26,7 +29,7 @@ __all__ = [
     "motor_torque", "tractive_effort", "CurrentRegulatorGains", "DCDrive", "DCDriveParameters", "DCMotor",
     "DCMotorParameters", "FIDELITIES", "FOCGains", "FOCParameters", "FieldOrientedController",
     "InductionMotor", "InductionMotorParameters", "Inverter", "InverterParameters", "RatedPoint",
-    "SteadyState", "TractionDrive", "breakdown", "design_current_loops",
-    "design_current_regulator", "equivalent_circuit_torque", "rated_point", "steady_state",
-    "voltage_limit",
+    "SteadyState", "TractionDrive", "breakdown", "check_finite", "design_current_loops",
+    "design_current_regulator", "equivalent_circuit_torque", "exponential_step", "rated_point",
+    "rk4_step", "steady_state", "voltage_limit",
 ]

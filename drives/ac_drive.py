@@ -62,6 +62,8 @@ class ACDrive(TractionDrive):
         self.fidelity = fidelity
         self.nominal_dc_link_voltage = self.inverter.params.dc_link_voltage
         self._delay = self.inverter.params.delay if fidelity == "averaged" else 0.0
+        self._switching = fidelity == "switching"
+        self.autonomous = not self._switching
         names = self.motor.state_names + self.controller.state_names
         if self._delay > 0:
             names += ("inverter_voltage_d", "inverter_voltage_q")
@@ -72,36 +74,47 @@ class ACDrive(TractionDrive):
             raise ValueError("linearize needs fidelity='averaged' (the switching inverter "
                              "has no operating point)")
 
-    def _voltages(self, t, x, u):
-        """(reference dq, applied dq, w_e) for state x and input u."""
-        ctrl_in = (u[0], u[1], x[0], x[1], u[2])
-        vd_ref, vq_ref, w_e = self.controller.outputs(t, x[4:7], ctrl_in)
-        vd, vq = (x[7], x[8]) if self._delay > 0 else (vd_ref, vq_ref)
-        if self.fidelity == "switching":
-            c, s = math.cos(x[6]), math.sin(x[6])
-            va, vb = self.inverter.output_voltage(t, c * vd - s * vq, s * vd + c * vq, u[2])
-            vd, vq = c * va + s * vb, -s * va + c * vb
-        else:
-            vd, vq = self.inverter.output_voltage(t, vd, vq, u[2])
-        return (vd_ref, vq_ref), (vd, vq), w_e, ctrl_in
+    def hold(self, u):
+        """The input-only terms (the controller's ``input_terms``: references, slip gain,
+        feed-forward, voltage limit) for ``u = (torque_reference, motor_speed, V_dc)``."""
+        return self.controller.input_terms(u[0], u[1], u[2])
+
+    def _voltages(self, t, x, held):
+        """(controller terms, applied dq voltage) for state x and held input terms."""
+        control = self.controller.control(x[4], x[5], x[0], x[1], held)
+        vd, vq = (x[7], x[8]) if self._delay > 0 else control[2]
+        if self._switching:
+            c, s = np.cos(x[6]), np.sin(x[6])
+            va, vb = self.inverter.switched(t, c * vd - s * vq, s * vd + c * vq, held[10])
+            return control, (c * va + s * vb, c * vb - s * va)
+        return control, self.inverter.limited(vd, vq, held[7])
+
+    def held_derivatives(self, t: float, x, held) -> np.ndarray:
+        """``derivatives`` with the input terms ``held = hold(u)`` computed beforehand."""
+        control, (vd, vq) = self._voltages(t, x, held)
+        w_e = control[3]
+        rows = (self.motor.rates(x[0], x[1], x[2], x[3], vd, vq, held[3], w_e)
+                + self.controller.integrator_rates(control) + (w_e,))
+        if self._delay > 0:
+            vd_ref, vq_ref = control[2]
+            rows += ((vd_ref - x[7]) / self._delay, (vq_ref - x[8]) / self._delay)
+        return np.array(rows)
 
     def derivatives(self, t: float, x, u) -> np.ndarray:
-        """Time derivatives of the state (units of the state per second)."""
-        (vd_ref, vq_ref), (vd, vq), w_e, ctrl_in = self._voltages(t, x, u)
-        parts = [self.motor.derivatives(t, x[:4], (vd, vq, u[1], w_e)),
-                 self.controller.derivatives(t, x[4:7], ctrl_in)]
-        if self._delay > 0:
-            parts.append([(vd_ref - x[7]) / self._delay, (vq_ref - x[8]) / self._delay])
-        return np.concatenate(parts)
+        """Time derivatives of the state (units of the state per second).
+
+        ``x`` of shape (n_states,) with ``u`` of shape (3,), or (n_states, n) with (3, n).
+        """
+        return self.held_derivatives(t, x, self.hold(u))
 
     def outputs(self, t: float, x, u) -> np.ndarray:
         """(torque [N m], i_sd, i_sq [A], psi_rd [Wb], v_d, v_q [V], w_e [rad/s])."""
-        _, (vd, vq), w_e, _ = self._voltages(t, x, u)
-        return np.array([self.torque(x), x[0], x[1], x[2], vd, vq, w_e])
+        control, (vd, vq) = self._voltages(t, x, self.hold(u))
+        return np.array([self.torque(x), x[0], x[1], x[2], vd, vq, control[3]])
 
-    def torque(self, x) -> float:
-        """Air-gap torque [N m]."""
-        return self.motor.torque(x[:4])
+    def torque(self, x):
+        """Air-gap torque [N m] (shape (n,) for x of shape (n_states, n))."""
+        return self.motor.torque(x)
 
     def initial_state(self, torque: float, motor_speed: float,
                       dc_link_voltage: float | None = None) -> np.ndarray:

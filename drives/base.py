@@ -4,6 +4,15 @@ Every drive takes the same inputs ``u = (torque_reference [N m], motor_angular_s
 dc_link_voltage [V])`` and reports its air-gap torque with ``torque(x)``. The motor speed is an
 input: the mechanics (wheelset, gear, contact) belong to the locomotive model.
 
+Batches of axles: ``derivatives``, ``outputs`` and ``torque`` broadcast over a trailing axle
+dimension, ``x`` of shape (n_states, n) with ``u`` of shape (3, n) giving (n_states, n),
+(n_outputs, n) and (n,); 1-D ``x`` and ``u`` give what they always gave. The right-hand side
+is split in two: ``hold(u)``, the terms that depend on the inputs only (current and flux
+references, limits), and ``held_derivatives(t, x, held)``, the state-dependent rest;
+``derivatives(t, x, u) = held_derivatives(t, x, hold(u))``. A fixed-step integrator with the
+inputs held over a step (zero-order hold, ``drives.stepping.rk4_step``) calls ``hold`` once
+per step instead of once per stage.
+
 Example
 -------
 >>> import numpy as np
@@ -24,17 +33,33 @@ import numpy as np
 INPUT_NAMES = ("torque_reference", "motor_angular_speed", "dc_link_voltage")
 
 
+def float_if_scalar(value):
+    """``float(value)`` for a 0-d value (numpy scalar or 0-d array), else ``value`` unchanged."""
+    return float(value) if np.ndim(value) == 0 else value
+
+
 class TractionDrive:
     """Base class: named states, inputs and outputs; ``derivatives(t, x, u)`` and ``outputs``.
 
     Subclasses set ``state_names``, ``output_names`` and ``nominal_dc_link_voltage`` and
-    implement ``derivatives``, ``outputs``, ``torque`` and ``initial_state``.
+    implement ``derivatives``, ``outputs``, ``torque`` and ``initial_state``; a subclass that
+    splits off its input-only terms overrides ``hold`` and ``held_derivatives`` too.
     """
 
     input_names: tuple[str, ...] = INPUT_NAMES
     state_names: tuple[str, ...] = ()
     output_names: tuple[str, ...] = ()
     nominal_dc_link_voltage: float = float("nan")
+    #: False if the right-hand side depends on time (the switching inverter's carrier)
+    autonomous: bool = True
+
+    def hold(self, u):
+        """The input-only terms of the right-hand side for inputs ``u`` (default: ``u``)."""
+        return u
+
+    def held_derivatives(self, t: float, x, held) -> np.ndarray:
+        """``derivatives`` from ``held = hold(u)`` (default: ``derivatives(t, x, held)``)."""
+        return self.derivatives(t, x, held)
 
     def derivatives(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         raise NotImplementedError
@@ -42,7 +67,7 @@ class TractionDrive:
     def outputs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         raise NotImplementedError
 
-    def torque(self, x: np.ndarray) -> float:
+    def torque(self, x: np.ndarray):
         raise NotImplementedError
 
     def initial_state(self, torque: float, motor_speed: float,

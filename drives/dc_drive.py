@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from drives._parameters import Parameters, param
-from drives.base import TractionDrive
+from drives.base import TractionDrive, float_if_scalar
 from drives.dc_motor import DCMotor, DCMotorParameters
 
 
@@ -94,35 +94,50 @@ class DCDrive(TractionDrive):
                  params: DCDriveParameters | None = None):
         self.motor = DCMotor(motor)
         self.params = DCDriveParameters() if params is None else params
-        self.gains = design_current_regulator(self.motor.params, self.params.current_bandwidth)
+        self.gains = g = design_current_regulator(self.motor.params, self.params.current_bandwidth)
         self.nominal_dc_link_voltage = self.params.dc_link_voltage
-
-    def current_reference(self, torque_reference: float) -> float:
-        """Torque reference / k_phi, clipped to +-max_current [A]."""
         m = self.motor.params
-        return float(np.clip(torque_reference / m.flux_constant, -m.max_current, m.max_current))
+        self._kphi, self._imax = m.flux_constant, m.max_current
+        self._kp, self._ki, self._tt = g.kp, g.ki, g.tracking_time
 
-    def _voltage(self, x, u) -> tuple[float, float, float]:
-        m, g = self.motor.params, self.gains
-        error = self.current_reference(u[0]) - x[0]
-        unsat = g.kp * error + x[1] + m.flux_constant * u[1]
-        return error, unsat, float(np.clip(unsat, -u[2], u[2]))
+    def _current_reference(self, torque_reference):
+        return np.minimum(np.maximum(torque_reference / self._kphi, -self._imax), self._imax)
+
+    def current_reference(self, torque_reference):
+        """Torque reference / k_phi, clipped to +-max_current [A] (a float for a float)."""
+        return float_if_scalar(self._current_reference(torque_reference))
+
+    def hold(self, u):
+        """(current reference [A], back-EMF [V], V_dc, -V_dc [V]): the terms of ``u`` only."""
+        return self._current_reference(u[0]), self.motor.back_emf(u[1]), u[2], -u[2]
+
+    def _voltage(self, x, held):
+        """(current error [A], unlimited and limited armature voltage [V])."""
+        error = held[0] - x[0]
+        unsat = self._kp * error + x[1] + held[1]
+        return error, unsat, np.minimum(np.maximum(unsat, held[3]), held[2])
+
+    def held_derivatives(self, t: float, x, held) -> np.ndarray:
+        """``derivatives`` with the input terms ``held = hold(u)`` computed beforehand."""
+        error, unsat, volts = self._voltage(x, held)
+        return np.array([self.motor.armature_rate(x[0], volts, held[1]),
+                         self._ki * error + (volts - unsat) / self._tt])
 
     def derivatives(self, t: float, x, u) -> np.ndarray:
-        """Time derivatives of (armature current [A/s], integrator [V/s])."""
-        error, unsat, volts = self._voltage(x, u)
-        g = self.gains
-        return np.array([self.motor.derivatives(t, x[:1], (volts, u[1]))[0],
-                         g.ki * error + (volts - unsat) / g.tracking_time])
+        """Time derivatives of (armature current [A/s], integrator [V/s]).
+
+        ``x`` of shape (2,) with ``u`` of shape (3,), or (2, n) with (3, n) for n axles.
+        """
+        return self.held_derivatives(t, x, self.hold(u))
 
     def outputs(self, t: float, x, u) -> np.ndarray:
         """(torque [N m], armature current [A], armature voltage [V], current reference [A])."""
-        volts = self._voltage(x, u)[2]
-        return np.array([self.torque(x), x[0], volts, self.current_reference(u[0])])
+        held = self.hold(u)
+        return np.array([self.torque(x), x[0], self._voltage(x, held)[2], held[0]])
 
-    def torque(self, x) -> float:
-        """Motor torque k_phi Ia [N m]."""
-        return self.motor.params.flux_constant * x[0]
+    def torque(self, x):
+        """Motor torque k_phi Ia [N m] (shape (n,) for x of shape (2, n))."""
+        return self.motor.torque(x)
 
     def initial_state(self, torque: float, motor_speed: float,
                       dc_link_voltage: float | None = None) -> np.ndarray:

@@ -94,15 +94,28 @@ class DCMotor:
     output_names = ("torque", "back_emf")
 
     def __init__(self, params: DCMotorParameters | None = None):
-        self.params = DCMotorParameters() if params is None else params
+        self.params = p = DCMotorParameters() if params is None else params
+        self._r, self._l, self._k = p.armature_resistance, p.armature_inductance, p.flux_constant
+
+    def back_emf(self, motor_speed):
+        """k_phi omega [V]; any array shape."""
+        return self._k * motor_speed
+
+    def armature_rate(self, current, voltage, back_emf):
+        """dIa/dt = (Va - R Ia - E) / L [A/s]; broadcasts over arrays of any shape."""
+        return (voltage - self._r * current - back_emf) / self._l
 
     def derivatives(self, t: float, x, u) -> np.ndarray:
-        """dIa/dt [A/s] for armature voltage ``u[0]`` [V] and motor speed ``u[1]`` [rad/s]."""
-        p = self.params
-        return np.array([(u[0] - p.armature_resistance * x[0] - p.flux_constant * u[1])
-                         / p.armature_inductance])
+        """dIa/dt [A/s] for armature voltage ``u[0]`` [V] and motor speed ``u[1]`` [rad/s].
+
+        ``x`` of shape (1,) or (1, n) with ``u`` of shape (2,) or (2, n) (n axles).
+        """
+        return np.array([self.armature_rate(x[0], u[0], self.back_emf(u[1]))])
 
     def outputs(self, t: float, x, u) -> np.ndarray:
         """Torque k_phi Ia [N m] and back-EMF k_phi omega [V]."""
-        p = self.params
-        return np.array([p.flux_constant * x[0], p.flux_constant * u[1]])
+        return np.array([self.torque(x), self.back_emf(u[1])])
+
+    def torque(self, x):
+        """k_phi Ia [N m]; a float for x of shape (1,), shape (n,) for (1, n)."""
+        return self._k * x[0]

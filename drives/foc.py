@@ -43,6 +43,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from drives._parameters import Parameters, param
+from drives.base import float_if_scalar
 from drives.induction_motor import InductionMotorParameters, rated_point
 from drives.inverter import voltage_limit
 
@@ -108,52 +109,96 @@ class FieldOrientedController:
     def __init__(self, motor: InductionMotorParameters | None = None,
                  params: FOCParameters | None = None, dc_link_voltage: float = 3000.0):
         self.motor = m = InductionMotorParameters() if motor is None else motor
-        self.params = FOCParameters() if params is None else params
-        self.gains = design_current_loops(m, self.params.current_bandwidth)
+        self.params = p = FOCParameters() if params is None else params
+        self.gains = g = design_current_loops(m, self.params.current_bandwidth)
         self.rated_flux = rated_point(m).rotor_flux
         self.dc_link_voltage = dc_link_voltage
         self._sls = m.leakage_factor * m.stator_inductance
         self._r_sigma = self.gains.ki / self.params.current_bandwidth
+        # constants of the formulas below, computed once
+        self._kp, self._ki, self._tt = g.kp, g.ki, g.tracking_time
+        self._pp, self._lm, self._kt = m.pole_pairs, m.magnetizing_inductance, m.torque_constant
+        self._ar = m.rotor_resistance / m.rotor_inductance
+        self._kpsi_q = k = m.magnetizing_inductance / m.rotor_inductance
+        self._kpsi_d = k * m.rotor_resistance / m.rotor_inductance
+        self._imax2 = p.max_current ** 2
+        # field weakening |v|^2 = v2 at w_e = p w: a psi^4 - v2 psi^2 + b = 0 (module docstring)
+        self._fw_v = p.voltage_margin * voltage_limit(dc_link_voltage) / m.pole_pairs
+        self._fw_a = (m.stator_inductance / m.magnetizing_inductance) ** 2
+        self._fw_b = self._sls * m.rated_power / m.torque_constant
+        self._psi_max = self.rated_flux
 
-    def flux_reference(self, motor_speed: float) -> float:
-        """Rotor-flux reference [Wb] at ``motor_speed`` [rad/s] (field weakening, see module)."""
-        m, p = self.motor, self.params
-        w_e = m.pole_pairs * max(abs(motor_speed), 1e-9)
-        v2 = (p.voltage_margin * voltage_limit(self.dc_link_voltage) / w_e) ** 2
-        a = (m.stator_inductance / m.magnetizing_inductance) ** 2
-        b = (self._sls * m.rated_power / max(abs(motor_speed), 1e-9) / m.torque_constant) ** 2
-        disc = v2 * v2 - 4 * a * b
-        fitting = math.sqrt((v2 + math.sqrt(disc)) / (2 * a) if disc > 0 else v2 / (2 * a))
-        return p.flux_fraction * min(self.rated_flux, fitting)
+    def _flux_reference(self, motor_speed):
+        speed = np.maximum(np.abs(motor_speed), 1e-9)
+        v2 = (self._fw_v / speed) ** 2
+        a = self._fw_a
+        b = (self._fw_b / speed) ** 2
+        # the largest flux that fits the voltage; v2 / (2 a) (breakdown flux) if none fits
+        fitting = np.sqrt((v2 + np.sqrt(np.maximum(v2 * v2 - 4 * a * b, 0.0))) / (2 * a))
+        return self.params.flux_fraction * np.minimum(self._psi_max, fitting)
 
-    def current_references(self, torque_reference: float, motor_speed: float) -> tuple[float, float, float]:
-        """(i_d* [A], i_q* [A], psi* [Wb]) for a torque reference [N m] at a speed [rad/s]."""
-        psi = self.flux_reference(motor_speed)
-        i_d = psi / self.motor.magnetizing_inductance
-        i_q_max = math.sqrt(max(self.params.max_current ** 2 - i_d ** 2, 0.0))
-        i_q = min(max(torque_reference / (self.motor.torque_constant * psi), -i_q_max), i_q_max)
+    def _current_references(self, torque_reference, motor_speed):
+        psi = self._flux_reference(motor_speed)
+        i_d = psi / self._lm
+        i_q_max = np.sqrt(np.maximum(self._imax2 - i_d * i_d, 0.0))
+        i_q = np.minimum(np.maximum(torque_reference / (self._kt * psi), -i_q_max), i_q_max)
         return i_d, i_q, psi
 
+    def flux_reference(self, motor_speed):
+        """Rotor-flux reference [Wb] at ``motor_speed`` [rad/s] (field weakening, see module).
+
+        A float for a float; broadcasts over arrays.
+        """
+        return float_if_scalar(self._flux_reference(motor_speed))
+
+    def current_references(self, torque_reference, motor_speed) -> tuple:
+        """(i_d* [A], i_q* [A], psi* [Wb]) for a torque reference [N m] at a speed [rad/s]
+        (floats for floats; broadcasts over arrays)."""
+        return tuple(float_if_scalar(v) for v in self._current_references(torque_reference,
+                                                                           motor_speed))
+
+    def input_terms(self, torque_reference, motor_speed, dc_link_voltage) -> tuple:
+        """The terms of the inputs only, computed once while they are held: (i_d*, i_q*, psi*,
+        w_r, slip gain (Rr/Lr)/i_d*, d and q flux feed-forward, voltage limit, -limit,
+        limit^2, V_dc)."""
+        i_d, i_q, psi = self._current_references(torque_reference, motor_speed)
+        w_r = self._pp * motor_speed
+        limit = voltage_limit(dc_link_voltage)
+        return (i_d, i_q, psi, w_r, self._ar / i_d, self._kpsi_d * psi, w_r * self._kpsi_q * psi,
+                limit, -limit, limit * limit, dc_link_voltage)
+
+    def control(self, x_d, x_q, i_d, i_q, held):
+        """((e_d, e_q), (u_d, u_q) unlimited, (v_d, v_q) limited [V], w_e [rad/s]) from the
+        integrators ``x_d, x_q`` [V], the measured currents [A] and ``held = input_terms(...)``;
+        broadcasts."""
+        i_d_ref, i_q_ref, _, w_r, slip_gain, ff_d, ff_q, limit, neg_limit, limit2, _ = held
+        w_e = w_r + slip_gain * i_q
+        w_sls = w_e * self._sls
+        e_d, e_q = i_d_ref - i_d, i_q_ref - i_q
+        kp = self._kp
+        ud = kp * e_d + x_d - w_sls * i_q - ff_d
+        uq = kp * e_q + x_q + w_sls * i_d + ff_q
+        vd = np.minimum(np.maximum(ud, neg_limit), limit)
+        vq_max = np.sqrt(np.maximum(limit2 - vd * vd, 0.0))
+        vq = np.minimum(np.maximum(uq, -vq_max), vq_max)
+        return (e_d, e_q), (ud, uq), (vd, vq), w_e
+
+    def integrator_rates(self, control) -> tuple:
+        """d/dt of the two integrators [V/s]: ki e + (v - u)/Tt (back-calculation)."""
+        (e_d, e_q), (ud, uq), (vd, vq), _ = control
+        ki, tt = self._ki, self._tt
+        return ki * e_d + (vd - ud) / tt, ki * e_q + (vq - uq) / tt
+
     def _control(self, x, u):
-        m, g = self.motor, self.gains
-        i_d_ref, i_q_ref, psi = self.current_references(u[0], u[1])
-        w_r = m.pole_pairs * u[1]
-        w_e = w_r + (m.rotor_resistance / m.rotor_inductance) * u[3] / i_d_ref
-        k = m.magnetizing_inductance / m.rotor_inductance
-        e_d, e_q = i_d_ref - u[2], i_q_ref - u[3]
-        ud = g.kp * e_d + x[0] - w_e * self._sls * u[3] - k * m.rotor_resistance / m.rotor_inductance * psi
-        uq = g.kp * e_q + x[1] + w_e * self._sls * u[2] + w_r * k * psi
-        limit = voltage_limit(u[4])
-        vd = min(max(ud, -limit), limit)
-        vq_max = math.sqrt(max(limit ** 2 - vd ** 2, 0.0))
-        return (e_d, e_q), (ud, uq), (vd, min(max(uq, -vq_max), vq_max)), w_e
+        return self.control(x[0], x[1], u[2], u[3], self.input_terms(u[0], u[1], u[4]))
 
     def derivatives(self, t: float, x, u) -> np.ndarray:
-        """d/dt of (integrator d, integrator q [V/s], field angle [rad/s])."""
-        (e_d, e_q), (ud, uq), (vd, vq), w_e = self._control(x, u)
-        g = self.gains
-        return np.array([g.ki * e_d + (vd - ud) / g.tracking_time,
-                         g.ki * e_q + (vq - uq) / g.tracking_time, w_e])
+        """d/dt of (integrator d, integrator q [V/s], field angle [rad/s]).
+
+        ``x`` of shape (3,) with ``u`` of shape (5,), or (3, n) with (5, n) for n axles.
+        """
+        control = self._control(x, u)
+        return np.array(self.integrator_rates(control) + (control[3],))
 
     def outputs(self, t: float, x, u) -> np.ndarray:
         """(v_d* [V], v_q* [V], w_e [rad/s]) in the controller frame."""

@@ -259,22 +259,32 @@ class InductionMotor:
         self._kemf = lm / lr
         self._ar = p.rotor_resistance / lr
         self._br = p.rotor_resistance * lm / lr
+        self._kt = p.torque_constant
+
+    def rates(self, isd, isq, prd, prq, vd, vq, wr, wk):
+        """d/dt of (i_sd, i_sq [A/s], psi_rd, psi_rq [Wb/s]) as a tuple, for the states, the
+        voltages, the electrical rotor speed ``wr`` = p w_m and the frame speed ``wk``; any
+        broadcastable shapes."""
+        sls, ke, kf, rs = self._sls, self._kemf, self._kflux, self._rsig
+        did = (vd - rs * isd + wk * sls * isq + kf * prd + wr * ke * prq) / sls
+        diq = (vq - rs * isq - wk * sls * isd + kf * prq - wr * ke * prd) / sls
+        slip = wk - wr
+        dpd = -self._ar * prd + self._br * isd + slip * prq
+        dpq = -self._ar * prq + self._br * isq - slip * prd
+        return did, diq, dpd, dpq
 
     def derivatives(self, t: float, x, u) -> np.ndarray:
-        """d/dt of (i_sd, i_sq [A/s], psi_rd, psi_rq [Wb/s])."""
-        isd, isq, prd, prq = x[0], x[1], x[2], x[3]
-        wr = self.params.pole_pairs * u[2]
-        wk = u[3]
-        sls, ke = self._sls, self._kemf
-        did = (u[0] - self._rsig * isd + wk * sls * isq + self._kflux * prd + wr * ke * prq) / sls
-        diq = (u[1] - self._rsig * isq - wk * sls * isd + self._kflux * prq - wr * ke * prd) / sls
-        dpd = -self._ar * prd + self._br * isd + (wk - wr) * prq
-        dpq = -self._ar * prq + self._br * isq - (wk - wr) * prd
-        return np.array([did, diq, dpd, dpq])
+        """d/dt of (i_sd, i_sq [A/s], psi_rd, psi_rq [Wb/s]).
 
-    def torque(self, x) -> float:
-        """Air-gap torque 3/2 p (Lm/Lr) (psi_rd i_sq - psi_rq i_sd) [N m]."""
-        return self.params.torque_constant * (x[2] * x[1] - x[3] * x[0])
+        ``x`` of shape (4,) with ``u`` of shape (4,), or (4, n) with (4, n) for n machines.
+        """
+        return np.array(self.rates(x[0], x[1], x[2], x[3], u[0], u[1],
+                                   self.params.pole_pairs * u[2], u[3]))
+
+    def torque(self, x):
+        """Air-gap torque 3/2 p (Lm/Lr) (psi_rd i_sq - psi_rq i_sd) [N m] (shape (n,) for
+        x of shape (4, n))."""
+        return self._kt * (x[2] * x[1] - x[3] * x[0])
 
     def outputs(self, t: float, x, u) -> np.ndarray:
         """(torque [N m],)."""

@@ -96,21 +96,37 @@ class Inverter:
         self.fidelity = fidelity
         self.params = InverterParameters() if params is None else params
 
-    def leg_voltages(self, t: float, v_alpha: float, v_beta: float,
-                     dc_link_voltage: float) -> tuple[float, float, float]:
-        """Switched leg voltages to the DC-link midpoint, each +-V_dc/2 [V] (switching only)."""
+    def leg_voltages(self, t: float, v_alpha, v_beta, dc_link_voltage) -> tuple:
+        """Switched leg voltages to the DC-link midpoint, each +-V_dc/2 [V] (switching only).
+
+        Floats for floats; arrays of the references' shape for arrays (``t`` is a float).
+        """
         refs = inverse_clarke(v_alpha, v_beta)
-        offset = -0.5 * (max(refs) + min(refs))
+        offset = -0.5 * (np.maximum(np.maximum(refs[0], refs[1]), refs[2])
+                         + np.minimum(np.minimum(refs[0], refs[1]), refs[2]))
         c = carrier(t, self.params.switching_frequency)
         half = 0.5 * dc_link_voltage
-        return tuple(half if (r + offset) / half > c else -half for r in refs)
+        # +half where the offset reference is above the carrier, -half elsewhere
+        return tuple(half * (2.0 * ((r + offset) / half > c) - 1.0) for r in refs)
 
-    def output_voltage(self, t: float, v_alpha: float, v_beta: float,
-                       dc_link_voltage: float) -> np.ndarray:
-        """The alpha-beta phase voltage [V] applied to the motor for the reference (v_alpha, v_beta)."""
+    def switched(self, t: float, v_alpha, v_beta, dc_link_voltage) -> tuple:
+        """(v_alpha, v_beta) [V] of the switched legs (``"switching"``); broadcasts."""
+        return clarke(*self.leg_voltages(t, v_alpha, v_beta, dc_link_voltage))
+
+    @staticmethod
+    def limited(v_alpha, v_beta, limit) -> tuple:
+        """(v_alpha, v_beta) [V] scaled into the circle of radius ``limit``, direction kept
+        (``"averaged"``); broadcasts."""
+        magnitude = np.hypot(v_alpha, v_beta)
+        # 1 inside the circle (limit / magnitude >= 1 there), limit / magnitude outside
+        scale = np.minimum(1.0, limit / np.maximum(magnitude, 1e-300))
+        return v_alpha * scale, v_beta * scale
+
+    def output_voltage(self, t: float, v_alpha, v_beta, dc_link_voltage) -> np.ndarray:
+        """The alpha-beta phase voltage [V] applied to the motor for the reference (v_alpha, v_beta).
+
+        Shape (2,) for floats, (2, n) for arrays of shape (n,).
+        """
         if self.fidelity == "switching":
-            return np.array(clarke(*self.leg_voltages(t, v_alpha, v_beta, dc_link_voltage)))
-        limit = voltage_limit(dc_link_voltage)
-        magnitude = math.hypot(v_alpha, v_beta)
-        scale = 1.0 if magnitude <= limit else limit / magnitude
-        return np.array([v_alpha * scale, v_beta * scale])
+            return np.array(self.switched(t, v_alpha, v_beta, dc_link_voltage))
+        return np.array(self.limited(v_alpha, v_beta, voltage_limit(dc_link_voltage)))
