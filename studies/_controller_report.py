@@ -1,0 +1,679 @@
+"""Figures, rig runs and Markdown of the controller-design report (``studies.controller_design``).
+
+Units at the edge only: km/h, kN, kN m, %, Hz, dB in the text and on the axes.
+"""
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import control  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from scipy.optimize import brentq  # noqa: E402
+
+from contact import condition as friction_condition  # noqa: E402
+from contact import hertz_patch, peak_adhesion, polach_force  # noqa: E402
+from drives import ACDrive, DCDrive, tractive_effort  # noqa: E402
+from drives.simulate import integrate_fixed_step  # noqa: E402
+from exuloco import LocomotiveParameters  # noqa: E402
+from exuloco.io import save_figure, write_text  # noqa: E402
+from exuloco.rig import LEADING_AXLE_LOAD_TRANSFER, run_rig  # noqa: E402
+from studies.controller_design import (AC_INVERTER_DELAY, CONDITIONS, DC_CONVERTER_DELAY,  # noqa: E402
+                                       DRIVES, SPEED, creep_loop, current_loop,
+                                       drive_torque_response, leading_axle_load, make_rig,
+                                       operating_points)
+
+KMH = 3.6
+STYLE = {"dc": dict(color="tab:blue", ls="-"), "ac": dict(color="tab:red", ls="--")}
+COND_COLOURS = {"dry": "tab:orange", "polach-wet": "tab:blue", "wet": "tab:green"}
+HZ = 1 / (2 * math.pi)
+MACRO_SLIP_MARGIN = 0.0025  # creep above threshold + 0.25 % counts as macro-slip
+
+
+def _hz(w: float) -> str:
+    return "-" if not np.isfinite(w) else f"{w * HZ:.2f}"
+
+
+def _db(gain: float) -> str:
+    if gain == math.inf:
+        return "inf"
+    if gain <= 0:
+        return "none"
+    return f"{20 * math.log10(gain):.1f}"
+
+
+# --- analysis ----------------------------------------------------------------------------------
+def current_loops() -> list:
+    return [current_loop("dc"), current_loop("dc", DC_CONVERTER_DELAY),
+            current_loop("ac"), current_loop("ac", AC_INVERTER_DELAY)]
+
+
+def creep_loops(rigs: dict) -> dict:
+    """{(drive, condition, side): (OperatingPoint, LoopAnalysis)}."""
+    out = {}
+    for drive in DRIVES:
+        for point in operating_points(rigs[drive]):
+            out[(drive, point.condition, point.side)] = (point, creep_loop(rigs[drive], point))
+    return out
+
+
+def torque_cut(drive: str, fidelity: str = "averaged", cut: float = 0.4, duration: float = 0.06,
+               step: float = 1e-5):
+    """(t [s], torque [N m]) of a drive asked to cut 4104 N m by ``cut`` at t = 0, 130.4 rad/s."""
+    d = DCDrive() if drive == "dc" else ACDrive(fidelity=fidelity)
+    x0 = d.initial_state(4104.0, 130.4)
+    u = np.array([4104.0 * (1 - cut), 130.4, d.nominal_dc_link_voltage])
+    t, x = integrate_fixed_step(lambda t, x: d.derivatives(t, x, u), (0.0, duration), x0, step)
+    return t, np.array([d.torque(row) for row in x])
+
+
+def wet_set_check(params: LocomotiveParameters) -> list[dict]:
+    """Can the notch-8 request exceed wet adhesion at 4 % creep? Per wet set and axle load."""
+    rows = []
+    for name in ("wet", "polach-wet"):
+        for label, load in (("static", params.static_axle_load),
+                            ("leading axle", leading_axle_load(params))):
+            patch = hertz_patch(load / 2, params.wheel_radius, params.rail_crown_radius,
+                                params.youngs_modulus, params.poisson_ratio)
+            f4 = lambda v: 2 * float(polach_force(load / 2, params.creep_threshold, v, name, patch))
+            request = tractive_effort(SPEED) / 6
+            s_peak, mu_peak = peak_adhesion(SPEED, name, patch)
+            force = lambda s: 2 * float(polach_force(load / 2, s, SPEED, name, patch)) - request
+            if force(min(params.creep_threshold, s_peak)) >= 0:
+                steady = brentq(force, 0.0, min(params.creep_threshold, s_peak), xtol=1e-12)
+            else:
+                steady = math.nan
+            gap = lambda v: tractive_effort(v) / 6 - f4(v)
+            cross = brentq(gap, 1.0, 115 / KMH) if gap(1.0) > 0 > gap(115 / KMH) else math.nan
+            rows.append(dict(condition=name, load_label=label, axle_load=load, request=request,
+                             force_at_threshold=f4(SPEED), peak_creep=s_peak,
+                             peak_force=mu_peak * load, steady_creep=steady,
+                             exceed_below_speed=cross))
+    return rows
+
+
+def rig_runs(quick: bool, params: LocomotiveParameters) -> tuple[dict, tuple[float, float, float]]:
+    """{(set, drive): RigResult}: dry -> wet -> dry; set "polach-wet" on the leading-axle load,
+    "wet" (paper Table 3) on the static load. Returns the runs and (t_wet, t_dry, duration)."""
+    times = (1.0, 2.0, 3.0) if quick else (10.0, 20.0, 30.0)
+    t1, t2, end = times
+    runs = {}
+    for name, load in (("polach-wet", leading_axle_load(params)), ("wet", None)):
+        for drive in DRIVES:
+            runs[(name, drive)] = run_rig(drive, friction=[(0.0, "dry"), (t1, name), (t2, "dry")],
+                                          duration=end, params=params, axle_load=load)
+    return runs, times
+
+
+def rig_metrics(r, name: str, times, params: LocomotiveParameters) -> dict:
+    """The measured numbers of one dry -> wet -> dry run (SI units)."""
+    t1, t2, end = times
+    dt = r.t[1] - r.t[0]
+    wet = (r.t >= t1) & (r.t < t2)
+    late = (r.t >= t2 - min(1.0, 0.25 * (t2 - t1))) & (r.t < t2)
+    i_dry = np.searchsorted(r.t, t1) - 1
+    load = r.setup.axle_load
+    patch = hertz_patch(load / 2, params.wheel_radius, params.rail_crown_radius,
+                        params.youngs_modulus, params.poisson_ratio)
+    creep_late = float(r.creep[late].mean())
+    v = r.speed[late]
+    carried = float(np.mean(2 * polach_force(load / 2, creep_late, v, name, patch))
+                    * params.wheel_radius)
+    _, mu_peak = peak_adhesion(float(v.mean()), name, patch)
+    after = r.t >= t2
+    restored = r.t[after & (r.cut == 0.0)]
+    return dict(
+        creep_dry=float(r.creep[i_dry]), creep_peak=float(r.creep[wet].max()),
+        t_peak=float(r.t[wet][np.argmax(r.creep[wet])] - t1),
+        time_above=float(np.sum(r.creep[wet] > r.threshold) * dt),
+        time_macro=float(np.sum(r.creep > r.threshold + MACRO_SLIP_MARGIN) * dt),
+        creep_wet=creep_late, torque_dry=float(r.axle_torque[i_dry]),
+        torque_wet=float(r.axle_torque[late].mean()), torque_carried=carried,
+        torque_peak=float(mu_peak * load * params.wheel_radius),
+        recovery=float(restored[0] - t2) if restored.size else math.nan,
+        creep_after=float(r.creep[r.t >= t2 + 0.5].max()),
+        torque_end=float(r.axle_torque[-1]),
+        request_end=float(r.torque_request[-1] * r.setup.gear_ratio),
+        wall_time=float(r.wall_time), duration=float(r.t[-1]))
+
+
+# --- figures ---------------------------------------------------------------------------------
+def _freq(sys, omega):
+    if sys.isdtime(strict=True):
+        omega = omega[omega < math.pi / sys.dt]
+    resp = control.frequency_response(sys, omega)
+    h = np.asarray(resp.complex).ravel()
+    return omega, 20 * np.log10(np.abs(h)), np.degrees(np.unwrap(np.angle(h)))
+
+
+def fig_current_bode(loops, out: Path) -> Path:
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
+    omega = np.geomspace(1, 3e4, 2000)
+    for loop, style in zip(loops, ("b-", "b:", "r-", "r:")):
+        w, mag, ph = _freq(loop.open_loop, omega)
+        ax1.semilogx(w * HZ, mag, style, label=loop.name)
+        ax2.semilogx(w * HZ, ph, style)
+    ax1.axhline(0, color="0.5", lw=0.8)
+    ax2.axhline(-180, color="0.5", lw=0.8)
+    ax1.set_ylabel("|L| [dB]")
+    ax2.set_ylabel("phase L [deg]")
+    ax2.set_xlabel("frequency [Hz]")
+    ax2.set_ylim(-360, 0)
+    ax1.set_ylim(-60, 60)
+    ax1.legend(fontsize=8)
+    ax1.set_title("Current loops, open loop L = PI x plant (DC armature; AC each FOC axis)",
+                  fontsize=10)
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    return save_figure(fig, out / "current_loops_bode.png")
+
+
+def fig_current_step(loops, cuts, out: Path) -> Path:
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    t = np.linspace(0, 0.04, 2001)
+    for loop, style in zip(loops, ("b-", "b:", "r-", "r:")):
+        _, y = control.step_response(loop.closed_loop, t)
+        ax1.plot(t * 1e3, np.ravel(y), style, label=loop.name)
+    for drive, style in (("dc", "bo"), ("ac", "r^")):
+        _, y = control.step_response(drive_torque_response(drive), t)
+        y = np.ravel(y) / float(np.ravel(y)[-1])
+        ax1.plot(t[::80] * 1e3, y[::80], style, ms=4, mfc="none",
+                 label=f"{drive.upper()} drive.linearize(), torque")
+    ax1.set_xlabel("time [ms]")
+    ax1.set_ylabel("closed-loop step response [-]")
+    ax1.set_title("Linear: current (= torque at fixed flux) step", fontsize=10)
+    ax1.legend(fontsize=7)
+    for (label, (tt, torque)), style in zip(cuts.items(), ("b-", "r--", "r-")):
+        ax2.plot(tt * 1e3, torque / 1e3, style, lw=1 if "switching" in label else 1.6,
+                 alpha=0.6 if "switching" in label else 1, label=label)
+    ax2.set_xlabel("time [ms]")
+    ax2.set_ylabel("motor torque [kN m]")
+    ax2.set_title("Nonlinear drives: 40 % torque cut at t = 0 (130 rad/s)", fontsize=10)
+    ax2.set_xlim(0, 40)
+    ax2.legend(fontsize=8)
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return save_figure(fig, out / "current_loops_step.png")
+
+
+def fig_operating_points(rig, points, out: Path) -> Path:
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    creep = np.linspace(0, 0.3, 1500)
+    load = rig.setup.axle_load
+    for name in CONDITIONS:
+        c = friction_condition(name)
+        force = np.array([rig.force(s, SPEED, c) for s in creep])
+        ax.plot(creep * 100, force / 1e3, color=COND_COLOURS[name], label=name)
+    for p in points:
+        ax.plot(p.creep * 100, p.force / 1e3, "o" if p.side == "stable" else "x",
+                color=COND_COLOURS[p.condition], ms=8, mew=2)
+    request = rig.torque_request(SPEED) * rig.setup.gear_ratio / rig.setup.wheel_radius
+    ax.axhline(request / 1e3, color="k", ls="--", lw=1, label="notch-8 request")
+    ax.axvline(rig.controller.threshold * 100, color="0.5", ls=":", label="threshold 4 %")
+    ax.set_xlabel("creep [%]")
+    ax.set_ylabel("axle tangential force [kN]")
+    ax.set_title(f"Operating points (o stable side, x falling side), 45 km/h, axle load "
+                 f"{load / 1e3:.0f} kN", fontsize=10)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    ax.set_xlim(0, 30)
+    fig.tight_layout()
+    return save_figure(fig, out / "creep_operating_points.png")
+
+
+def fig_creep_bode(loops: dict, out: Path) -> Path:
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
+    omega = np.geomspace(0.05, 3000, 1500)
+    for (drive, name, side), (_, loop) in loops.items():
+        w, mag, ph = _freq(loop.open_loop, omega)
+        style = dict(color=COND_COLOURS[name], ls=STYLE[drive]["ls"],
+                     lw=1.5 if side == "stable" else 0.8)
+        ax1.semilogx(w * HZ, mag, label=f"{drive.upper()} {name} {side}", **style)
+        ax2.semilogx(w * HZ, ph, **style)
+    ax1.axhline(0, color="0.5", lw=0.8)
+    for k in (180, -180, -540):
+        ax2.axhline(k, color="0.5", lw=0.8)
+    ax1.set_ylabel("|L| [dB]")
+    ax2.set_ylabel("phase L [deg]")
+    ax2.set_xlabel("frequency [Hz]")
+    ax1.set_ylim(-80, 60)
+    ax1.legend(fontsize=7, ncol=2)
+    ax1.set_title("Creep loop, open loop L = request x PI(z) x ZOH(rig) (thick: stable side)",
+                  fontsize=10)
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    return save_figure(fig, out / "creep_loop_bode.png")
+
+
+def fig_creep_step(loops: dict, out: Path) -> Path:
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    n = 2000
+    for (drive, name, side), (_, loop) in loops.items():
+        ax = axes[0 if side == "stable" else 1]
+        t, y = control.step_response(loop.closed_loop, np.arange(n) * loop.closed_loop.dt)
+        ax.plot(t, np.ravel(y), color=COND_COLOURS[name], ls=STYLE[drive]["ls"],
+                label=f"{drive.upper()} {name}")
+    for ax, side in zip(axes, ("stable side", "falling side (open-loop unstable)")):
+        ax.set_title(f"Creep step response, {side}", fontsize=10)
+        ax.set_xlabel("time [s]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[0].set_ylabel("creep / creep reference [-]")
+    fig.tight_layout()
+    return save_figure(fig, out / "creep_loop_step.png")
+
+
+def fig_rig(runs: dict, name: str, times, out: Path) -> Path:
+    t1, t2, end = times
+    fig, axes = plt.subplots(3, 3, figsize=(13, 8.5), sharex="col",
+                             gridspec_kw=dict(width_ratios=(2, 1, 1)))
+    spans = ((0, end), (t1 - 0.2, t1 + 1.8), (t2 - 0.2, t2 + 1.8))
+    for drive in DRIVES:
+        r = runs[(name, drive)]
+        for col, (a, b) in enumerate(spans):
+            m = (r.t >= a) & (r.t <= b)
+            kw = dict(color=STYLE[drive]["color"], ls=STYLE[drive]["ls"], lw=1.3)
+            axes[0, col].plot(r.t[m], r.creep[m] * 100, label=drive.upper(), **kw)
+            axes[1, col].plot(r.t[m], r.axle_torque[m] / 1e3, label=f"{drive.upper()} torque", **kw)
+            axes[2, col].plot(r.t[m], r.tangential_force[m] / 1e3, **kw)
+            if drive == "dc":
+                axes[1, col].plot(r.t[m], r.torque_request[m] * r.setup.gear_ratio / 1e3,
+                                  color="0.4", ls=":", lw=1, label="request")
+                axes[0, col].axhline(r.threshold * 100, color="0.5", ls=":", lw=1)
+    axes[0, 0].set_ylabel("creep [%]")
+    axes[1, 0].set_ylabel("axle torque [kN m]")
+    axes[2, 0].set_ylabel("tangential force [kN]")
+    for ax in axes[2]:
+        ax.set_xlabel("time [s]")
+    for ax in axes.ravel():
+        ax.grid(alpha=0.3)
+        for t in (t1, t2):
+            ax.axvline(t, color="0.7", lw=0.8)
+    axes[0, 0].legend(fontsize=8)
+    axes[1, 0].legend(fontsize=8)
+    load = runs[(name, "dc")].setup.axle_load
+    axes[0, 0].set_title(f"Rig: dry -> {name} at {t1:g} s -> dry at {t2:g} s, axle load "
+                         f"{load / 1e3:.0f} kN", fontsize=10)
+    axes[0, 1].set_title("dry -> wet", fontsize=10)
+    axes[0, 2].set_title("wet -> dry", fontsize=10)
+    fig.tight_layout()
+    return save_figure(fig, out / f"rig_{name}.png")
+
+
+# --- report ----------------------------------------------------------------------------------
+def build_report(out: Path, quick: bool = False,
+                 params: LocomotiveParameters | None = None) -> Path:
+    """Everything of ``studies.controller_design.write_report``."""
+    start = time.perf_counter()
+    p = LocomotiveParameters() if params is None else params
+    out.mkdir(parents=True, exist_ok=True)
+    loops = current_loops()
+    rigs = {d: make_rig(d, params=p) for d in DRIVES}
+    creep = creep_loops(rigs)
+    cuts = {"DC": torque_cut("dc"), "AC averaged": torque_cut("ac"),
+            "AC switching (1 kHz PWM)": torque_cut("ac", "switching")}
+    runs, times = rig_runs(quick, p)
+    metrics = {key: rig_metrics(r, key[0], times, p) for key, r in runs.items()}
+    wet_rows = wet_set_check(p)
+    switching = run_rig("ac", friction="dry", duration=0.01, params=p, fidelity="switching")
+    switching_cost = switching.wall_time / switching.t[-1]
+    figures = [fig_current_bode(loops, out), fig_current_step(loops, cuts, out),
+               fig_operating_points(rigs["dc"], operating_points(rigs["dc"]), out),
+               fig_creep_bode(creep, out), fig_creep_step(creep, out),
+               fig_rig(runs, "polach-wet", times, out), fig_rig(runs, "wet", times, out)]
+    text = _markdown(p, loops, creep, cuts, metrics, wet_rows, times, quick,
+                     time.perf_counter() - start, [f.name for f in figures], switching_cost,
+                     runs)
+    return write_text(out / "controller_report.md", text)
+
+
+def _cut_figures(cuts) -> dict:
+    """Per torque cut: 2 % settling time (``nan`` where the ripple is wider than the band),
+    and from 40 ms on (DC within 0.7 % of its target) the mean torque and the ripple, peak to
+    peak, of the torque and of its 1 ms (one carrier period) moving mean."""
+    out = {}
+    for label, (t, torque) in cuts.items():
+        target = 4104.0 * 0.6
+        band = 0.02 * (4104.0 - target)
+        n = max(1, int(round(1e-3 / (t[1] - t[0]))))
+        mean = np.convolve(torque, np.ones(n) / n, mode="valid")
+        late = t > 0.04
+        tail, mean_tail = torque[late], mean[t[n - 1:] > 0.04]
+        outside = np.nonzero(np.abs(torque - target) > band)[0]
+        settle = math.nan if np.ptp(tail) > band else (float(t[outside[-1]]) if outside.size
+                                                       else 0.0)
+        out[label] = dict(settle=settle, target=target, mean=float(tail.mean()),
+                          ripple=float(np.ptp(tail)), mean_ripple=float(np.ptp(mean_tail)))
+    return out
+
+
+def _markdown(p, loops, creep, cuts, metrics, wet_rows, times, quick, elapsed, figures,
+              switching_cost, runs) -> str:
+    t1, t2, end = times
+    dc, dcd, ac, acd = loops
+    cut = _cut_figures(cuts)
+    pw = {d: metrics[("polach-wet", d)] for d in DRIVES}
+    paper = {d: metrics[("wet", d)] for d in DRIVES}
+    rig = make_rig("dc", params=p)
+    wet = {(r["condition"], r["load_label"]): r for r in wet_rows}
+    hold = creep[("dc", "polach-wet", "stable")][1]
+    steep = creep[("dc", "dry", "stable")][1]
+    stable_gm = min(loop.gain_margin for (_, _, side), (_, loop) in creep.items()
+                    if side == "stable")
+    r0 = runs[("polach-wet", "dc")]
+    decel = -float(r0.acceleration[0])
+    request_ratio = wet[("polach-wet", "leading axle")]["request"] / leading_axle_load(p)
+    lines = [
+        "# Controller design on the single-wheelset rig: DC and AC drives",
+        "",
+        f"Generated by `python -m studies.controller_design` in {elapsed:.0f} s"
+        + (" (**quick mode: shortened rig runs**)" if quick else "") + ". "
+        "All numbers below are computed by the code; units: km/h, kN, kN m, %, Hz, dB.",
+        "",
+        "## Summary",
+        "",
+        f"* **Current loops.** The DC armature loop closes at {dc.bandwidth * HZ:.0f} Hz, the "
+        f"AC field-oriented d/q loops at {ac.bandwidth * HZ:.0f} Hz: both PIs cancel the "
+        "plant pole, so as simulated (no converter delay) each loop is a first-order lag "
+        "with 90 deg phase margin and no phase crossover. With the converter's dead time "
+        f"the DC loop keeps {dcd.phase_margin:.0f} deg and {_db(dcd.gain_margin)} dB, the AC "
+        f"loop only {acd.phase_margin:.0f} deg and {_db(acd.gain_margin)} dB: its 100 Hz "
+        "crossover is too fast for a 1.5-period inverter delay.",
+        f"* **Creep loop.** At every stable-side point the sampled loop has finite, positive "
+        f"margins (gain margin {_min_gm(creep, 'stable')}, phase margin "
+        f"{_min_pm(creep, 'stable')}). On the falling side of every adhesion curve the plant has "
+        "a pole in the right half plane (the wheel's creep mode, "
+        "-R^2 (dF/ds)/(J v) > 0); the PI still stabilises it (conditionally: it needs a "
+        "minimum gain).",
+        f"* **Rig, Polach wet set, leading-axle load {leading_axle_load(p) / 1e3:.0f} kN.** "
+        f"Dry -> wet at {t1:g} s: creep rises from {pw['dc']['creep_dry'] * 100:.2f} % to a peak "
+        f"of {pw['dc']['creep_peak'] * 100:.2f} % (DC) / {pw['ac']['creep_peak'] * 100:.2f} % "
+        f"(AC) {pw['dc']['t_peak']:.2f} s after the change, and is held at "
+        f"{pw['dc']['creep_wet'] * 100:.3f} %; the axle torque falls from "
+        f"{pw['dc']['torque_dry'] / 1e3:.2f} to {pw['dc']['torque_wet'] / 1e3:.2f} kN m, "
+        f"which is R x Polach(4 %) = {pw['dc']['torque_carried'] / 1e3:.2f} kN m "
+        f"({_pct(pw['dc']['torque_wet'], pw['dc']['torque_carried'])}: the rest decelerates "
+        f"the wheel with the train, J domega/dt). Wet -> dry at {t2:g} s: "
+        f"full traction returns in {pw['dc']['recovery']:.2f} s (the restore rate), creep "
+        f"stays below {max(m['creep_after'] for m in pw.values()) * 100:.2f} %.",
+        f"* **The paper's Table 3 wet set never reaches 4 %** under notch 8 at 45 km/h: the rig "
+        f"peaks at {paper['dc']['creep_peak'] * 100:.2f} % creep (static load) and the "
+        "controller never acts (it would below "
+        f"{wet[('wet', 'static')]['exceed_below_speed'] * KMH:.0f} km/h). Polach's 2005 wet set "
+        "reaches it at 45 km/h only on an unloaded axle (at the static load below "
+        f"{wet[('polach-wet', 'static')]['exceed_below_speed'] * KMH:.0f} km/h).",
+        "* **AC against DC.** The AC torque follows a command "
+        f"{cut['DC']['settle'] / max(cut['AC averaged']['settle'], 1e-9):.0f}x faster "
+        f"than the DC torque, but the creep loop crosses over at {_hz(hold.gain_crossover)} Hz, "
+        "far below both "
+        "current loops: on the rig the two drives give nearly the same creep transient "
+        f"(peaks {pw['dc']['creep_peak'] * 100:.2f} % and {pw['ac']['creep_peak'] * 100:.2f} %).",
+        "",
+        "## 1. The rig and the models",
+        "",
+        "`exuloco/rig.py`: one axle (two wheels) with its sixth share of the locomotive and the "
+        "train as a translating mass, m = (134 t + 4 500 t)/6 = "
+        f"{rig.setup.mass / 1e3:.1f} t, the load force /6 = {rig.setup.resistance / 1e3:.0f} kN "
+        f"as resistance, spin inertia J = {rig.setup.spin_inertia:.0f} kg m^2 (axle and motor at "
+        "the axle, paper Table 1), Polach contact at the axle load, the drive with motor speed = "
+        "G omega and axle torque = G T (G = 90/17), the notch-8 envelope request and the creep "
+        "controller sampled at 1 ms with a zero-order hold. With the paper's 480 kN load the "
+        f"train decelerates ({decel:.3f} m/s^2 at 45 km/h on the leading-axle load), so the "
+        "request rises slowly with time (constant power).",
+        "",
+        "Axle load. At the static load (219 kN) neither wet set makes notch 8 exceed the 4 % "
+        f"threshold (section 5). The rig therefore runs the controller demonstration at "
+        f"{leading_axle_load(p) / 1e3:.0f} kN: the static load minus the "
+        f"{LEADING_AXLE_LOAD_TRANSFER / 1e3:.0f} kN the leading axle of each bogie loses under "
+        "notch-8 traction (MODEL.md section 7: 21-DOF prototype; a hand moment balance gave "
+        "51.7 kN). The linear analysis uses the same load.",
+        "",
+        "Linear models (`studies/controller_design.py`):",
+        "",
+        "* current loops: PI x plant, DC `1/(L s + R)` (back-EMF fed forward), AC each axis "
+        "`1/(sigma Ls s + R_sigma)` (cross-coupling and back-EMF fed forward), the drives' own "
+        "gains; checked against the drives' own `linearize()` (markers in the step figure). "
+        f"Converter dead times for the design check: DC {DC_CONVERTER_DELAY * 1e3:.2f} ms "
+        "(assumed: half the 360 Hz ripple period of a 6-pulse thyristor bridge), AC "
+        f"{AC_INVERTER_DELAY * 1e3:.2f} ms (assumed: 1.5 carrier periods at 1 kHz); Pade "
+        "order 3. The simulated drives have no such delay.",
+        "* creep loop: `Rig.linearize` (the wheel mechanics by central differences joined with "
+        "the drive's `linearize`; equal to the Jacobian of the whole rig, tested) with the train "
+        "speed held (772 t against J/R^2 = 5.2 t), sampled with a ZOH at 1 ms, closed by the "
+        "controller's discrete PI `kp + ki dt z/(z-1)` (kp = 20, ki = 200 /s) times the "
+        "torque request, since the controller's cut multiplies the request. Linear while a cut "
+        "is pending; the controller only engages above the threshold and restores at a limited "
+        "rate (0.2 /s), both outside the linear model.",
+        "* margins: `control.stability_margins` on the loop's frequency response (FRD, 600 "
+        "log-spaced points to 0.999 x Nyquist, spline-refined by python-control). Bandwidth: first -3 dB frequency of the closed loop.",
+        "",
+        "## 2. Current loops",
+        "",
+        "| loop | gain margin [dB] | phase crossover [Hz] | phase margin [deg] | "
+        "gain crossover [Hz] | closed-loop bandwidth [Hz] |",
+        "|---|---|---|---|---|---|",
+    ]
+    for loop in loops:
+        lines.append(f"| {loop.name} | {_db(loop.gain_margin)} | {_hz(loop.phase_crossover)} | "
+                     f"{loop.phase_margin:.1f} | {_hz(loop.gain_crossover)} | "
+                     f"{_hz(loop.bandwidth)} |")
+    lines += [
+        "",
+        "![current-loop Bode](current_loops_bode.png)",
+        "",
+        "![current-loop steps](current_loops_step.png)",
+        "",
+        "| 40 % torque cut at 130 rad/s (4104 -> 2462 N m) | settles to 2 % [ms] | mean torque "
+        "after 40 ms [N m] | ripple after 40 ms, peak to peak [N m] | ripple of the 1 ms mean "
+        "[N m] |",
+        "|---|---|---|---|---|",
+    ]
+    for label, c in cut.items():
+        settle = "never (ripple wider than the band)" if math.isnan(c["settle"]) \
+            else f"{c['settle'] * 1e3:.1f}"
+        lines.append(f"| {label} | {settle} | {c['mean']:.0f} | {c['ripple']:.0f} | "
+                     f"{c['mean_ripple']:.0f} |")
+    lines += [
+        "",
+        "### Why the AC and DC torque responses differ",
+        "",
+        "* **DC**: the torque is k_phi I_a; one PI loop on the armature current sets it. Its "
+        f"bandwidth, {dc.bandwidth * HZ:.0f} Hz, is limited by the 360 Hz ripple of the 6-pulse "
+        "phase-controlled rectifier (a loop much faster would regulate the ripple). A torque "
+        f"command is reached as a first-order lag of {1e3 / dc.bandwidth:.1f} ms; the averaged "
+        "converter adds no ripple.",
+        "* **AC**: field orientation splits the stator current into a flux part (i_d) and a "
+        "torque part (i_q); the torque is (3/2) p (Lm/Lr) psi_r i_q. With the flux held, the "
+        f"torque follows i_q, whose loop closes at {ac.bandwidth * HZ:.0f} Hz (a tenth of the "
+        f"1 kHz PWM carrier): a {1e3 / ac.bandwidth:.1f} ms lag, "
+        f"{dc.bandwidth and ac.bandwidth / dc.bandwidth:.0f}x faster than the DC drive. The "
+        "flux itself can only change with the rotor time constant Lr/Rr = 1.2 s, so a "
+        "torque change that needs a flux change (field weakening at higher motor speed) is "
+        "slow. The switching inverter adds a current, hence torque, ripple at the carrier "
+        f"and its multiples ({cut['AC switching (1 kHz PWM)']['ripple']:.0f} N m peak to "
+        "peak here): the high-frequency content the paper's AC results show.",
+        f"* With a realistic converter dead time the AC loop's phase margin falls to "
+        f"{acd.phase_margin:.0f} deg (the DC loop keeps {dcd.phase_margin:.0f} deg): the AC "
+        "loop's closed-loop response peaks and rings, the DC one does not. A real AC drive "
+        "would lower its current bandwidth or compensate the delay.",
+        "* In the creep loop neither lag matters much: at the 4 % hold point it crosses over "
+        f"at {_hz(hold.gain_crossover)} Hz ({hold.gain_crossover:.0f} rad/s), "
+        f"{dc.bandwidth / hold.gain_crossover:.0f}x below the DC current loop and "
+        f"{ac.bandwidth / hold.gain_crossover:.0f}x below the AC one. "
+        "The rig's dry -> wet transients of the two drives are nearly the same (section 4). "
+        "What differs in the paper (AC creep oscillating, settling in about 30 s against 10 s) "
+        "must come from what this rig leaves out: the inverter's switching ripple at "
+        "the contact, the bogie and traction-rod modes (1.8-4.6 Hz) the creep loop's crossover "
+        "sits among, and the AC controller design the paper does not give.",
+        "",
+        "## 3. Creep loop",
+        "",
+        "Operating points at 45 km/h: on the stable side where the rig runs (the creep that "
+        "carries the notch-8 request, or the 4 % threshold where the adhesion curve cannot "
+        "carry it and the controller holds the creep there); on the falling side at twice the "
+        "peak creep, where a slipping wheel passes. The dry and the paper's wet falling-side "
+        "points carry more than the request: no notch-8 equilibrium, a point a slipping wheel "
+        "passes through. On the falling side the drive is linearised at the stable side's "
+        "torque and speed.",
+        "",
+        "![operating points](creep_operating_points.png)",
+        "",
+        "| drive | condition | side | creep [%] | force [kN] | dF/ds [kN/%] | plant RHP poles | "
+        "gain margin [dB] (at Hz) | lower gain margin [dB] (at Hz) | phase margin [deg] "
+        "(at Hz) | closed-loop bandwidth [Hz] | closed loop stable |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for (drive, name, side), (pt, loop) in creep.items():
+        lines.append(
+            f"| {drive.upper()} | {name} | {side}{'' if pt.equilibrium else ' (no equilibrium)'} | "
+            f"{pt.creep * 100:.2f} | {pt.force / 1e3:.1f} | {pt.slope / 1e5:.2f} | "
+            f"{loop.plant_rhp_poles} | {_db(loop.gain_margin)} ({_hz(loop.phase_crossover)}) | "
+            f"{_db(loop.lower_gain_margin)} ({_hz(loop.lower_phase_crossover)}) | "
+            f"{loop.phase_margin:.1f} ({_hz(loop.gain_crossover)}) | {_hz(loop.bandwidth)} | "
+            f"{'yes' if loop.closed_loop_stable else 'NO'} |")
+    lines += [
+        "",
+        "Reading the table:",
+        "",
+        "* Stable side: finite positive margins everywhere. The gain margin is large (at "
+        f"least {_db(stable_gm)} dB): the phase reaches -180 deg only near the current-loop "
+        "bandwidth and the ZOH's "
+        "half-sample delay, hundreds of rad/s above the creep crossover. Where the adhesion "
+        "curve is steep (dry and the paper's wet at the notch-8 point, below 0.5 % creep) the "
+        "contact itself is a stiff spring on the wheel, the loop gain is small and the loop is "
+        f"slow ({_hz(steep.bandwidth)} Hz closed-loop bandwidth): there the controller does "
+        "not act anyway. At the 4 % hold point on Polach's wet curve (flat, near its peak) the "
+        f"loop crosses over at {_hz(hold.gain_crossover)} Hz, close to the tuning rule in "
+        "`drives/creep_control.py` (wn = 14 rad/s, zeta = 0.7 at g = 1 /s; here "
+        f"g = R x request / (J v) = "
+        f"{rig.setup.wheel_radius * rig.torque_request(SPEED) * rig.setup.gear_ratio / (rig.setup.spin_inertia * SPEED):.2f} /s).",
+        "* Falling side: the plant has one pole in the right half plane, the wheel's creep "
+        "mode -R^2 (dF/ds)/(J v) (a wheel slip grows by itself). The PI stabilises it: the "
+        "closed loop is stable, but the loop is conditionally stable, with a lower gain margin "
+        "(the loop gain must not fall below that factor). A lower request (the loop gain is "
+        "proportional to it) or a slower controller loses the wheel.",
+        "",
+        "![creep-loop Bode](creep_loop_bode.png)",
+        "",
+        "![creep-loop steps](creep_loop_step.png)",
+        "",
+        "## 4. Rig: dry -> wet -> dry, DC and AC",
+        "",
+        f"Friction changes at {t1:g} s (dry -> wet) and {t2:g} s (wet -> dry), "
+        f"{end:g} s in all, starting at 45 km/h in quasi-static equilibrium, notch 8. Macro-slip: "
+        f"creep above the threshold + {MACRO_SLIP_MARGIN * 100:.2f} %.",
+        "",
+        "| quantity | " + " | ".join(f"{n} {d.upper()}" for n in ("Polach wet", "paper wet")
+                                      for d in DRIVES) + " |",
+        "|---|---|---|---|---|",
+    ]
+    keys = [("polach-wet", d) for d in DRIVES] + [("wet", d) for d in DRIVES]
+    rows = [
+        ("axle load [kN]", lambda k, m: f"{(leading_axle_load(p) if k[0] == 'polach-wet' else p.static_axle_load) / 1e3:.0f}"),
+        ("creep before the change [%]", lambda k, m: f"{m['creep_dry'] * 100:.3f}"),
+        ("creep peak, wet [%]", lambda k, m: f"{m['creep_peak'] * 100:.3f}"),
+        ("time of the wet-phase creep peak after the change [s]",
+         lambda k, m: f"{m['t_peak']:.2f}"),
+        ("time above 4 % (includes the hold at 4.00x %) [s]",
+         lambda k, m: f"{m['time_above']:.2f}"),
+        ("time in macro-slip [s]", lambda k, m: f"{m['time_macro']:.3f}"),
+        ("creep at the end of the wet phase [%]", lambda k, m: f"{m['creep_wet'] * 100:.3f}"),
+        ("axle torque before the change [kN m]", lambda k, m: f"{m['torque_dry'] / 1e3:.2f}"),
+        ("axle torque, end of wet phase [kN m]", lambda k, m: f"{m['torque_wet'] / 1e3:.2f}"),
+        ("R x 2 Polach(Q, that creep) [kN m]", lambda k, m: f"{m['torque_carried'] / 1e3:.2f}"),
+        ("R x adhesion peak [kN m]", lambda k, m: f"{m['torque_peak'] / 1e3:.2f}"),
+        ("traction restored after wet -> dry [s]", lambda k, m: f"{m['recovery']:.2f}"),
+        ("max creep from 0.5 s after wet -> dry [%]", lambda k, m: f"{m['creep_after'] * 100:.3f}"),
+        ("axle torque / request at the end", lambda k, m: f"{m['torque_end'] / m['request_end']:.4f}"),
+        ("wall time of the run [s] (depends on the machine load)",
+         lambda k, m: f"{m['wall_time']:.1f}"),
+    ]
+    for label, fmt in rows:
+        lines.append(f"| {label} | " + " | ".join(fmt(k, metrics[k]) for k in keys) + " |")
+    lines += [
+        "",
+        "![rig, Polach wet](rig_polach-wet.png)",
+        "",
+        f"Dry -> wet (Polach's set, unloaded axle): the notch-8 request ({request_ratio:.3f} of "
+        "the axle load) is above the wet adhesion peak "
+        f"({wet[('polach-wet', 'leading axle')]['peak_force'] / leading_axle_load(p):.3f} at "
+        f"{wet[('polach-wet', 'leading axle')]['peak_creep'] * 100:.1f} % creep), so the wheel "
+        "starts to slip; creep passes 4 %, the PI "
+        f"cuts about {pw['dc']['torque_dry'] and 100 * (1 - pw['dc']['torque_wet'] / pw['dc']['torque_dry']):.0f} % of "
+        "the torque and holds the creep at 4 %, on the stable side of the wet curve. "
+        "The held torque is what the wet rail carries at 4 % creep, R x Polach(4 %), "
+        "less the small torque that decelerates the wheel with the train (J domega/dt). "
+        "Wet -> dry: the dry rail takes the wheel's excess spin at once (a force spike), creep "
+        "drops below 0.5 % and the controller restores the torque at 0.2 /s: no macro-slip.",
+        "",
+        "![rig, paper wet](rig_wet.png)",
+        "",
+        "## 5. Does the paper's Table 3 wet set exceed 4 % creep?",
+        "",
+        "No. Its kS = 0.75 (against Polach's rule kS <= kA) keeps the adhesion high at small "
+        f"creep: its peak, at {wet[('wet', 'static')]['peak_creep'] * 100:.2f} % creep, carries "
+        f"{wet[('wet', 'static')]['peak_force'] / wet[('wet', 'static')]['request']:.2f}x the "
+        "notch-8 request, so the rig runs wet at "
+        f"{wet[('wet', 'static')]['steady_creep'] * 100:.2f} % creep with the full request and "
+        "the controller never acts; even on the unloaded axle it needs only "
+        f"{wet[('wet', 'leading axle')]['steady_creep'] * 100:.2f} %. Beyond its peak the "
+        "4 % threshold lies on the falling side of that curve. Polach's 2005 wet set needs "
+        f"{wet[('polach-wet', 'static')]['steady_creep'] * 100:.2f} % at the static load and "
+        "exceeds its 4 % force only on an unloaded axle or at lower speed (as the train slows, "
+        "the constant-power request grows):",
+        "",
+        "| wet set | axle load | load [kN] | notch-8 request [kN] | force at 4 % [kN] | "
+        "peak: creep [%], force [kN] | steady creep under the request [%] | request exceeds "
+        "the 4 % force below [km/h] |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for row in wet_rows:
+        steady = "above 4 % (held by the controller)" if math.isnan(row["steady_creep"]) \
+            else f"{row['steady_creep'] * 100:.2f}"
+        cross = "-" if math.isnan(row["exceed_below_speed"]) \
+            else f"{row['exceed_below_speed'] * KMH:.1f}"
+        lines.append(f"| {row['condition']} | {row['load_label']} | {row['axle_load'] / 1e3:.0f} | "
+                     f"{row['request'] / 1e3:.1f} | {row['force_at_threshold'] / 1e3:.1f} | "
+                     f"{row['peak_creep'] * 100:.2f}, {row['peak_force'] / 1e3:.1f} | {steady} | "
+                     f"{cross} |")
+    lines += [
+        "",
+        "## 6. Limits and what is left",
+        "",
+        "* The rig has one axle and no bogie: no load transfer (it is set by hand through the "
+        "axle load), no bogie pitch or traction-rod modes, no coupling between axles.",
+        "* The controller measures creep with the true train speed (no ground-speed estimate, "
+        "no measurement noise or filtering).",
+        "* The converter dead times are in the current-loop margins only, not in the "
+        "simulated drives or the creep-loop model. The DC converter's 360 Hz ripple is not "
+        "modelled.",
+        "* The switching AC inverter is shown on a torque cut only; a rig run with it needs a "
+        f"10 us step ({switching_cost:.0f} s of wall time per simulated second, measured).",
+        "* The falling-side points linearise the drive at the stable side's torque and speed.",
+        "",
+        "Figures: " + ", ".join(f"`{f}`" for f in figures) + ".",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def _pct(a: float, b: float) -> str:
+    return f"{100 * (a / b - 1):+.1f} %"
+
+
+def _min_gm(creep: dict, side: str) -> str:
+    gm = min(loop.gain_margin for (_, _, s), (_, loop) in creep.items() if s == side)
+    return f"at least {_db(gm)} dB"
+
+
+def _min_pm(creep: dict, side: str) -> str:
+    pm = min(loop.phase_margin for (_, _, s), (_, loop) in creep.items() if s == side)
+    return f"at least {pm:.0f} deg"
