@@ -74,6 +74,9 @@ class CreepControllerParameters(Parameters):
 class CreepController:
     """Discrete creep controller with explicit state; call ``step`` once per sample.
 
+    ``step`` takes one creep (floats) or an array of creeps, one per axle: then ``integral``
+    and ``cut`` become arrays and each axle has its own controller state (the same law).
+
     Attributes
     ----------
     integral : float
@@ -96,8 +99,13 @@ class CreepController:
         if not dt > 0:
             raise ValueError(f"dt = {dt!r} s is outside the allowed range (0, inf)")
         p = self.params
-        excess = abs(creep) - p.threshold
-        self.integral = min(max(self.integral + p.integral_gain * excess * dt, 0.0), 1.0)
-        raw = min(max(p.proportional_gain * excess + self.integral, 0.0), 1.0)
-        self.cut = max(raw, self.cut - p.restore_rate * dt)
+        # one axle (floats) or a bank of axles (the state arrays take the creep's shape)
+        excess = np.abs(creep) - p.threshold
+        self.integral = np.minimum(np.maximum(self.integral + p.integral_gain * excess * dt, 0.0),
+                                   1.0)
+        raw = np.minimum(np.maximum(p.proportional_gain * excess + self.integral, 0.0), 1.0)
+        self.cut = np.maximum(raw, self.cut - p.restore_rate * dt)
+        if np.ndim(self.cut) == 0:
+            self.integral, self.cut = float(self.integral), float(self.cut)
+            return float(torque_request * (1.0 - self.cut))
         return torque_request * (1.0 - self.cut)

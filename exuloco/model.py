@@ -601,6 +601,21 @@ def _install_prestep(model: LocomotiveModel) -> None:
         mbs.SetLoadParameter(reaction[0], "load", float(tq[0] + tq[1] + tq[2]))
         mbs.SetLoadParameter(reaction[1], "load", float(tq[3] + tq[4] + tq[5]))
 
+    R, e = p.wheel_radius, lay.wheel_centre_below_bogie
+
+    def fast_state(t, q, v):
+        """state_from_coordinates on plain lists (the per-step path: no small numpy ops)."""
+        speed = v[0]
+        vs = abs(speed) if abs(speed) > vmin else vmin
+        omega = [-w for w in v[15:21]]
+        vx1, vx2 = v[3] + e * v[5], v[6] + e * v[8]
+        creep = [(R * omega[i] - (vx1 if i < 3 else vx2)) / vs for i in rng]
+        normal = [max(0.0, N0 - kc * q[9 + i] - dc * v[9 + i]) for i in rng]
+        x1, x2 = q[3], q[6]
+        pos = [axle_x[i] + (x1 if i < 3 else x2) for i in rng]
+        return ModelState(t, speed, np.array(omega), np.array(creep), np.array(normal),
+                          np.array(pos))
+
     def prestep(mbs_, t):
         q = sd.GetODE2Coordinates().tolist()
         v = sd.GetODE2Coordinates_t().tolist()
@@ -613,12 +628,10 @@ def _install_prestep(model: LocomotiveModel) -> None:
             Qvars[i].SetValue(0.5 * n if n > 1e-3 else 5e-4)
         if not friction_constant:
             x1, x2 = q[3], q[6]
-            apply_friction(friction_of(t, np.array([axle_x[0] + x1, axle_x[1] + x1, axle_x[2] + x1,
-                                                    axle_x[3] + x2, axle_x[4] + x2,
-                                                    axle_x[5] + x2])))
+            apply_friction(friction_of(t, [axle_x[0] + x1, axle_x[1] + x1, axle_x[2] + x1,
+                                           axle_x[3] + x2, axle_x[4] + x2, axle_x[5] + x2]))
         if torque_func is not None:
-            tq = np.asarray(torque_func(t, model.state_from_coordinates(t, np.asarray(q),
-                                                                        np.asarray(v))), float)
+            tq = np.asarray(torque_func(t, fast_state(t, q, v)), float)
             if tq.shape != (N_AXLES,) or not np.all(np.isfinite(tq)):
                 raise ModelDivergence(f"torque hook returned {tq!r} at t = {t:.6g} s")
             apply_torque(tq)

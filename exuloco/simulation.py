@@ -31,7 +31,7 @@ import numpy as np
 from drives import CreepControllerParameters
 from exuloco.parameters import LocomotiveParameters, parameter_set
 from exuloco.results import CONDITION_NAMES, Results, add_wear
-from exuloco.scenario import Scenario, scenario as _preset
+from exuloco.scenario import Scenario, TimeSchedule, scenario as _preset
 from exuloco.traction import TractionChain
 
 AXLES = 6
@@ -53,7 +53,7 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
              None = None, fidelity: str = "averaged", *, step: float = 1e-3,
              output_step: float = 2e-3, controller: CreepControllerParameters | None = None,
              creep_control: bool = True, substep: float | None = None,
-             max_creep: float = 0.5, progress: Callable[[float, float], None] | None = None
+             integrator: str | None = None, max_creep: float = 0.5, progress: Callable[[float, float], None] | None = None
              ) -> Results:
     """Run ``scenario`` with the ``drive`` on the locomotive ``params``; return ``Results``.
 
@@ -67,7 +67,9 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
     output_step : spacing of the stored series [s], a multiple of ``step``
     controller : creep-controller settings (threshold 4 %, gains)
     creep_control : False disables the creep controller (torque = envelope request)
-    substep : RK4 sub-step of the drives [s] (default per drive, ``traction.SUBSTEP_TIME``)
+    substep : sub-step of the drives [s] (default per drive, ``traction.SUBSTEP_TIME``)
+    integrator : drive integrator "rk4" | "exponential" (default per drive,
+        ``traction.INTEGRATOR``)
     max_creep : |creep| above this on any axle stops the run as diverged [1]
     progress : called as progress(t, duration) about every 0.5 s simulated
 
@@ -94,7 +96,8 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
         raise ValueError(f"output_step = {output_step} s must be a multiple of step = {step} s")
     if not 0 < max_creep <= 10:
         raise ValueError(f"max_creep = {max_creep!r} is outside the allowed range (0, 10]")
-    chain = TractionChain(drive, AXLES, sc.notch, p, fidelity, controller, creep_control, substep)
+    chain = TractionChain(drive, AXLES, sc.notch, p, fidelity, controller, creep_control, substep,
+                          integrator)
 
     record: list = []
     failure: list = []
@@ -104,9 +107,9 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
         if t <= chain.t + 1e-12:  # the start, or a repeated call within a step
             return chain.torque
         try:
-            bad = ~np.isfinite(state.creep) | (np.abs(state.creep) > max_creep)
-            if np.any(bad):
-                axle = int(np.flatnonzero(bad)[0])
+            creeps = state.creep.tolist()
+            if not all(abs(c) <= max_creep for c in creeps):  # NaN fails the comparison too
+                axle = next(i for i, c in enumerate(creeps) if not abs(c) <= max_creep)
                 raise SimulationDiverged(
                     f"creep on axle {axle + 1} = {state.creep[axle]!r} (limit {max_creep}) at "
                     f"t = {chain.t:.6g} s: the run diverged")
@@ -125,8 +128,13 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
     # track positions count from axle 1 at t = 0 (TrackSchedule); the model's from the body CG
     origin = p.axle_positions[0]
 
-    def friction(t, positions):
-        return sc.friction.conditions(t, np.asarray(positions) - origin)
+    schedule = sc.friction
+    if isinstance(schedule, TimeSchedule):  # the same for every wheel: positions not needed
+        def friction(t, positions):
+            return (schedule.condition_at(t),) * AXLES
+    else:
+        def friction(t, positions):
+            return schedule.conditions(t, [x - origin for x in positions])
 
     model = build_locomotive(p, friction=friction, torque=hook,
                              initial_speed=sc.initial_speed, load_force=sc.load_force,

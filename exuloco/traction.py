@@ -8,10 +8,11 @@ the state at the start of the step and returns the wheel torque of every axle fo
    vehicle speed, rate-limited, and each axle's ``CreepController`` turns it into a motor
    torque command from that axle's creep (zero-order hold until the next sample);
 2. the drives (one identical drive per axle, vectorised over axles) are integrated over h with
-   fixed RK4 sub-steps, the motor speed held at gear_ratio x wheel angular speed of the step
-   start (zero-order hold: the wheel speed changes by far less than 1e-3 over a step);
-3. the torque applied to the wheels over the step is gear_ratio x the mean of the motor
-   torque over the sub-step nodes (trapezoid), a second-order coupling.
+   ``drives.stepping`` (RK4 or exponential Euler, ``INTEGRATOR``), the motor speed held at
+   gear_ratio x wheel angular speed of the step start (zero-order hold: the wheel speed
+   changes by far less than 1e-3 over a step);
+3. the torque applied to the wheels over the step is gear_ratio x the step-mean motor torque
+   (the integrator's own quadrature of the torque), not the end-of-step sample.
 
 The co-simulation error is set by h; ``tests/exuloco/test_simulation.py`` checks that
 halving h changes the phase statistics by under 1 %.
@@ -33,14 +34,21 @@ import numpy as np
 
 from drives import (TRACTIVE_EFFORT_RATE, ACDrive, CreepController, CreepControllerParameters,
                     DCDrive, EnvelopeParameters, RampLimiter, creep, motor_torque)
+from drives.stepping import check_finite, exponential_step, rk4_step
 from exuloco._fields import lookup
 from exuloco.parameters import LocomotiveParameters
 
 DRIVES = {"dc": DCDrive, "ac": ACDrive}
-#: RK4 sub-steps per mechanical step of 1 ms (scaled with h), by drive kind and fidelity:
-#: the fastest closed-loop pole is -126 1/s (DC), -628 1/s (AC averaged); the switching
-#: inverter's 1 kHz carrier needs about 10 us steps to place its edges.
-SUBSTEP_TIME = {("dc", "averaged"): 1e-3, ("ac", "averaged"): 5e-4, ("ac", "switching"): 1e-5}
+#: Drive sub-step [s] and integrator by drive kind and fidelity (measured in drives/stepping.py:
+#: worst torque error against a 1-5 us reference with held inputs, 1 ms steps):
+#: DC, RK4 one step per ms: 8.5e-5 % of a torque step (fastest pole -126 1/s);
+#: AC averaged, exponential Euler one step per ms: 4e-8 % (the decoupled current loops are
+#: linear), 3.4 % only in the one step that leaves a voltage limit, decaying in 1.6 ms;
+#: AC switching, RK4 at 10 us: 1 % of the step-mean torque (the 1 kHz carrier's edges).
+SUBSTEP_TIME = {("dc", "averaged"): 1e-3, ("ac", "averaged"): 1e-3, ("ac", "switching"): 1e-5}
+INTEGRATOR = {("dc", "averaged"): "rk4", ("ac", "averaged"): "exponential",
+              ("ac", "switching"): "rk4"}
+STEPPERS = {"rk4": rk4_step, "exponential": exponential_step}
 
 
 def make_drive(kind: str, fidelity: str = "averaged"):
@@ -66,13 +74,14 @@ class TractionChain:
     fidelity : "averaged" | "switching" (AC only)
     controller : CreepControllerParameters (default: its gains, threshold = params.creep_threshold)
     creep_control : False runs without the creep controller (torque = request)
-    substep : RK4 sub-step of the drives [s] (default by drive, ``SUBSTEP_TIME``)
+    substep : sub-step of the drives [s] (default by drive, ``SUBSTEP_TIME``)
+    integrator : "rk4" | "exponential" (default by drive, ``INTEGRATOR``)
     """
 
     def __init__(self, drive: str = "dc", axles: int = 6, notch: int = 8,
                  params: LocomotiveParameters | None = None, fidelity: str = "averaged",
                  controller: CreepControllerParameters | None = None, creep_control: bool = True,
-                 substep: float | None = None):
+                 substep: float | None = None, integrator: str | None = None):
         self.kind = str(drive).lower()
         self.fidelity = fidelity
         self.drive = make_drive(self.kind, fidelity)
@@ -85,11 +94,17 @@ class TractionChain:
         # the threshold is a locomotive parameter (Table 1); the gains are the controller's
         self.controller_params = controller or CreepControllerParameters(
             threshold=p.creep_threshold)
-        self.controllers = [CreepController(self.controller_params) for _ in range(self.axles)]
+        # one controller law over the axle bank: its state arrays hold one entry per axle
+        self.controller = CreepController(self.controller_params)
         self.creep_control = bool(creep_control)
         self.substep = substep if substep is not None else SUBSTEP_TIME[(self.kind, fidelity)]
         if not self.substep > 0:
             raise ValueError(f"substep = {self.substep!r} s must be > 0")
+        self.integrator = integrator or INTEGRATOR[(self.kind, fidelity)]
+        self._step = lookup(STEPPERS, self.integrator, "drive integrator", "integrators")
+        if self.integrator == "exponential" and not getattr(self.drive, "autonomous", True):
+            raise ValueError("integrator = 'exponential' needs an autonomous drive; the switching "
+                             "inverter's carrier makes it time-dependent: use 'rk4'")
         # the ramp acts on the locomotive's tractive effort; per motor torque it scales
         self.ramp = RampLimiter(TRACTIVE_EFFORT_RATE / self.envelope.axle_count * p.wheel_radius
                                 / p.gear_ratio)
@@ -100,10 +115,10 @@ class TractionChain:
     # ------------------------------------------------------------------------------------
     def start(self, speed: float, angular_speed) -> np.ndarray:
         """Steady state at the start: the full request, no cut; returns wheel torques [N m]."""
-        request = motor_torque(speed, self.notch, self.envelope)
+        self._request_key = None
+        request = self._envelope_request(speed)
         self.ramp.reset(request)
-        for c in self.controllers:
-            c.reset()
+        self.controller.reset()
         self.request = request
         self.command = np.full(self.axles, request)
         self.cut = np.zeros(self.axles)
@@ -115,20 +130,24 @@ class TractionChain:
         return self.torque.copy()
 
     def _motor_torque(self, x) -> np.ndarray:
-        return np.array([self.drive.torque(x[:, j]) for j in range(self.axles)])
+        return np.asarray(self.drive.torque(x), dtype=float)
 
-    def _derivatives(self, t, x, u) -> np.ndarray:
-        d = self.drive.derivatives
-        return np.column_stack([d(t, x[:, j], u[:, j]) for j in range(self.axles)])
+    def _envelope_request(self, speed: float) -> float:
+        """The notch request at ``speed``, re-evaluated when the speed moved by 1 mm/s (the
+        request changes by 1e-4 relative then, far below the ramp's resolution)."""
+        key = round(speed, 3)
+        if key != self._request_key:
+            self._request_key = key
+            self._request_value = motor_torque(key, self.notch, self.envelope)
+        return self._request_value
 
     def sample(self, t: float, speed: float, creeps) -> None:
         """One controller sample at time t: envelope, ramp and creep control per axle."""
         dt = self.controller_params.sample_period
-        self.request = self.ramp.step(dt, motor_torque(speed, self.notch, self.envelope))
+        self.request = self.ramp.step(dt, self._envelope_request(speed))
         if self.creep_control:
-            self.command = np.array([c.step(dt, s, self.request)
-                                     for c, s in zip(self.controllers, creeps)])
-            self.cut = np.array([c.cut for c in self.controllers])
+            self.command = self.controller.step(dt, np.asarray(creeps, float), self.request)
+            self.cut = self.controller.cut
         else:
             self.command = np.full(self.axles, self.request)
 
@@ -144,25 +163,9 @@ class TractionChain:
             self.sample(self.t, speed, creep(omega, self.params.wheel_radius, speed, floor))
             self._next_sample += self.controller_params.sample_period
         n = max(1, math.ceil(h / self.substep - 1e-9))
-        dt = h / n
         u = np.vstack([self.command, self._gear * omega, np.full(self.axles, self.vdc)])
-        x, t = self.x, self.t
-        tq = self._motor_torque(x)
-        total = 0.5 * tq
-        for k in range(n):
-            k1 = self._derivatives(t, x, u)
-            k2 = self._derivatives(t + dt / 2, x + dt / 2 * k1, u)
-            k3 = self._derivatives(t + dt / 2, x + dt / 2 * k2, u)
-            k4 = self._derivatives(t + dt, x + dt * k3, u)
-            x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-            t = self.t + (k + 1) * dt
-            tq = self._motor_torque(x)
-            total = total + (tq if k < n - 1 else 0.5 * tq)
-        if not np.all(np.isfinite(x)):
-            bad = int(np.flatnonzero(~np.all(np.isfinite(x), axis=0))[0])
-            name = self.drive.state_names[int(np.flatnonzero(~np.isfinite(x[:, bad]))[0])]
-            raise FloatingPointError(f"non-finite drive state {name!r} on axle {bad + 1} at "
-                                     f"t = {t_end:.6g} s")
+        x, mean_torque = self._step(self.drive, self.t, self.x, u, h, n, average_torque=True)
+        check_finite(self.drive, t_end, x)
         self.x, self.t = x, t_end
-        self.torque = self._gear * total / n
+        self.torque = self._gear * mean_torque
         return self.torque
