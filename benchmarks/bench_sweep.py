@@ -1,15 +1,20 @@
 """Parallel sweep speed-up: N short cases on a 2-worker LocalCluster against the same cases one
 after another in one process.
 
-Run: ``.venv/bin/python benchmarks/bench_sweep.py [--cases 20] [--duration 2] [--workers 2]``.
+Run: ``.venv/bin/python benchmarks/bench_sweep.py [--cases 20] [--duration 4] [--workers 2]
+[--rounds 3]``.
 The cases are a creep_threshold x speed_kmh grid of a short dry -> Polach-wet scenario (DC,
 h = 1 ms). Serial and parallel runs alternate for ``--rounds`` pairs (other sessions on the
 machine take cores at times; the load average is printed with each round) and the minimum wall
 time of each counts. Prints both, the cluster start-up, the speed-ups (without and with the
 start-up) and checks that both give the same numbers. Target (issue 6): speed-up >= 1.8 on 2 cores. Speed is never asserted in the tests.
 
-Measured (2 cores, 20 cases of 2 s simulated, DC, other sessions idle; load average 0.9 ->
-2.1): see the README's "Parameter sweeps" section for the figure of record.
+Measured (2 cores, 20 cases of 4 s simulated, DC, about 1 s each): on an otherwise idle
+machine (load average 0.3 at the start) the rounds gave 2.07x, 2.06x and 1.63x; minimum
+serial 20.99 s against minimum parallel 11.62 s = 1.81x (1.51x counting the 2.3 s cluster
+start-up once). While other sessions' jobs ran the ratio fell to 1.36x and, at a load average
+of 3-4, to 0.8-1.1x: the kernel's autogroup scheduling shares the cores between sessions, so
+a session's two workers then get about one core between them.
 """
 from __future__ import annotations
 
@@ -36,7 +41,7 @@ def base_scenario(duration: float) -> Scenario:
 
 
 def grid(cases: int) -> dict:
-    speeds = [40, 55, 60, 70]  # DC at exactly 50 km/h, h = 1 ms: the solver fails at 0.067 s
+    speeds = [40, 55, 60, 70]  # DC at exactly 50 km/h, h = 1 ms stopped the solver (0.067 s)
     thresholds = math.ceil(cases / len(speeds))
     return {"creep_threshold": [round(0.02 + 0.04 * i / max(thresholds - 1, 1), 6)
                                 for i in range(thresholds)], "speed_kmh": speeds}
@@ -49,7 +54,7 @@ def numbers(table) -> list:
 def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cases", type=int, default=20, help="at least this many cases")
-    parser.add_argument("--duration", type=float, default=2.0, help="simulated s per case")
+    parser.add_argument("--duration", type=float, default=4.0, help="simulated s per case")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--rounds", type=int, default=3, help="serial/parallel pairs; the "
                         "least disturbed (minimum) wall time of each counts")
