@@ -817,18 +817,41 @@ def _quasi_static(model, V0, torque, q, v, tol=1e-9, max_iter=30):
         if np.linalg.norm(r) <= tol * force_scale:
             break
         if Jac is None or it % 4 == 0:
-            Jac = np.empty((n, len(z)))
+            Jac = np.empty((n, len(z)))  # noqa: the loop below fills it
             for j in range(len(z)):
                 dz = np.zeros(len(z))
                 dz[j] = scale[j]
                 Jac[:, j] = (G(z + dz) - G(z - dz)) / (2 * scale[j])
-        z = z - np.linalg.solve(Jac, r)
-        r = G(z)
+        dz = np.linalg.solve(Jac, r)
+        for _ in range(12):  # backtracking: a full step can jump across the adhesion peak
+            z_new = z - dz
+            r_new = G(z_new)
+            if np.linalg.norm(r_new) < np.linalg.norm(r):
+                break
+            dz = 0.5 * dz
+            Jac = None  # a step that needed damping: refresh the Jacobian
+        z, r = z_new, r_new
     else:
+        worst = int(np.argmax(np.abs(r)))
+        if worst in spin:  # a wheel whose torque no creep can balance: beyond its adhesion
+            axle = spin.index(worst)
+            raise ValueError(
+                f"quasi-static start: the initial torque {torque[axle]:.4g} N m exceeds the "
+                f"adhesion of axle {axle + 1} on {conds[axle].name!r} rail at {V0:.4g} m/s "
+                "(traction unloads the leading axle of each bogie); lower the torque or notch, "
+                "or start faster")
         raise RuntimeError(f"quasi-static start did not converge: residual {np.linalg.norm(r):.3g} N"
                            f" (start {r_norm0:.3g} N)")
     qq, vv, aa = unpack(z)
     creep = (-vv[spin] * R - V0) / max(V0, model.min_speed)
+    # the Newton solve may land on the falling side of an adhesion curve or beyond: a start
+    # that needs more than the first guess's creep (on the rising side) plus a margin is refused
+    for i in range(N_AXLES):
+        if not abs(creep[i]) <= max(2 * abs(s[i]), 0.05):
+            raise ValueError(
+                f"quasi-static start: axle {i + 1} would need creep {creep[i]:.4g} at "
+                f"{V0:.4g} m/s on {conds[i].name!r} rail (the rising side gives {s[i]:.4g}): "
+                "the initial torque is at or beyond the adhesion limit; lower the torque or notch")
     return qq, vv, {"acceleration": float(aa), "creep": creep,
                     "residual": float(np.linalg.norm(r))}
 

@@ -111,7 +111,7 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
             if not all(abs(c) <= max_creep for c in creeps):  # NaN fails the comparison too
                 axle = next(i for i, c in enumerate(creeps) if not abs(c) <= max_creep)
                 raise SimulationDiverged(
-                    f"creep on axle {axle + 1} = {state.creep[axle]!r} (limit {max_creep}) at "
+                    f"creep on axle {axle + 1} = {float(state.creep[axle]):.4g} (limit {max_creep}) at "
                     f"t = {chain.t:.6g} s: the run diverged")
             record.append((chain.t, chain.x.copy(), chain.request, chain.command.copy(),
                            chain.cut.copy()))

@@ -113,6 +113,9 @@ def test_bad_input_is_refused_before_the_run():
         simulate(SHORT_WET, drive="dc", fidelity="switching")
     with pytest.raises(ValueError, match="output_step"):
         simulate(SHORT_WET, output_step=1.5e-3)
+    # notch 8 at 30 km/h asks 64 kN per axle; the unloaded leading axle of bogie 2 carries less
+    with pytest.raises(ValueError, match="exceeds the adhesion of axle 4"):
+        simulate(SHORT_WET.replace(initial_speed=30 / 3.6))
 
 
 def test_divergence_names_time_axle_quantity_and_writes_nothing(tmp_path):
