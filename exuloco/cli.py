@@ -74,6 +74,9 @@ def _study(args) -> int:
     elif args.study == "controllers":
         from studies.controller_design import write_report
         print(write_report(args.out))
+    elif args.study == "sensitivity":
+        from studies.sensitivity import write_report
+        print(write_report(args.out))
     return 0
 
 
@@ -129,7 +132,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.set_defaults(func=_simulate)
 
     study = sub.add_parser("study", help="run a study and write its Markdown report")
-    study.add_argument("study", choices=("wear", "controllers"))
+    study.add_argument("study", choices=("wear", "controllers", "sensitivity"))
     study.add_argument("--out", type=Path, required=True, help="output folder")
     study.add_argument("--reuse", action="store_true",
                        help="wear: load runs already saved in OUT/runs instead of re-running")
