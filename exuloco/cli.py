@@ -43,7 +43,8 @@ def _simulate(args) -> int:
 
     progress = None if args.quiet else ProgressBar(f"{args.scenario} {args.drive.upper()}")
     result = simulate(args.scenario, drive=args.drive, params=args.params,
-                      fidelity=args.fidelity, step=args.step_ms / 1e3, progress=progress)
+                      fidelity=args.fidelity, step=args.step_ms / 1e3, progress=progress,
+                      slip_control=args.slip_control)
     summary = result.summary()
     if args.out is not None:
         result.save(args.out)
@@ -126,6 +127,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--fidelity", choices=("averaged", "switching"), default="averaged")
     sim.add_argument("--params", default="gt46ace", help="parameter set name")
     sim.add_argument("--step-ms", type=float, default=1.0, help="mechanical step [ms]")
+    sim.add_argument("--slip-control", choices=("axle", "common"), default="axle",
+                     help="creep cut per axle, or the worst axle's cut for all (one generator)")
     sim.add_argument("--out", type=Path, help="write series.npz, summary.json, phases.csv here")
     sim.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     sim.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -50,6 +50,7 @@ class Results:
     fidelity: str = ""
     params: LocomotiveParameters = field(default_factory=LocomotiveParameters)
     wall_time: float = float("nan")
+    slip_control: str = "axle"
 
     def __getitem__(self, name: str) -> np.ndarray:
         try:
@@ -115,6 +116,7 @@ class Results:
         speed = self["vehicle_speed"]
         return {
             "drive": self.drive, "scenario": self.scenario.name, "fidelity": self.fidelity,
+            "slip_control": self.slip_control,
             "simulated_time_s": self.simulated_time, "wall_time_s": self.wall_time,
             "real_time_factor": self.wall_time / self.simulated_time,
             "final_speed_kmh": float(speed[-1]) * 3.6,
@@ -150,7 +152,8 @@ class Results:
         summary = self.summary()
         csv_text = self.phase_csv()
         meta = {"scenario": self.scenario.to_dict(), "params": self.params.to_dict(),
-                "drive": self.drive, "fidelity": self.fidelity, "wall_time": self.wall_time}
+                "drive": self.drive, "fidelity": self.fidelity, "wall_time": self.wall_time,
+                "slip_control": self.slip_control}
         with atomic_path(directory / "series.npz") as tmp:
             with open(tmp, "wb") as handle:
                 np.savez_compressed(handle, t=self.t, _meta=np.array(json.dumps(meta)),
@@ -166,7 +169,8 @@ class Results:
             series = {k: data[k] for k in data.files if k not in ("t", "_meta")}
             t = data["t"]
         return cls(t, series, Scenario.from_dict(meta["scenario"]), meta["drive"],
-                   meta["fidelity"], LocomotiveParameters(**meta["params"]), meta["wall_time"])
+                   meta["fidelity"], LocomotiveParameters(**meta["params"]), meta["wall_time"],
+                   meta.get("slip_control", "axle"))
 
 
 def _list(values) -> list[float]:

@@ -53,7 +53,8 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
              None = None, fidelity: str = "averaged", *, step: float = 1e-3,
              output_step: float = 2e-3, controller: CreepControllerParameters | None = None,
              creep_control: bool = True, substep: float | None = None,
-             integrator: str | None = None, max_creep: float = 0.5, progress: Callable[[float, float], None] | None = None
+             integrator: str | None = None, slip_control: str = "axle", max_creep: float = 0.5,
+             progress: Callable[[float, float], None] | None = None
              ) -> Results:
     """Run ``scenario`` with the ``drive`` on the locomotive ``params``; return ``Results``.
 
@@ -70,6 +71,8 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
     substep : sub-step of the drives [s] (default per drive, ``traction.SUBSTEP_TIME``)
     integrator : drive integrator "rk4" | "exponential" (default per drive,
         ``traction.INTEGRATOR``)
+    slip_control : "axle" (each axle cut on its own) or "common" (the worst axle's cut for all
+        six, as one main generator feeding all DC motors does; ``traction.TractionChain``)
     max_creep : |creep| above this on any axle stops the run as diverged [1]
     progress : called as progress(t, duration) about every 0.5 s simulated
 
@@ -97,7 +100,7 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
     if not 0 < max_creep <= 10:
         raise ValueError(f"max_creep = {max_creep!r} is outside the allowed range (0, 10]")
     chain = TractionChain(drive, AXLES, sc.notch, p, fidelity, controller, creep_control, substep,
-                          integrator)
+                          integrator, slip_control)
 
     record: list = []
     failure: list = []
@@ -154,7 +157,7 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
         progress(sc.duration, sc.duration)
     series = _series(out, record, chain, every, origin, sc.friction, p)
     return Results(series.pop("t"), series, sc, drive=chain.kind, fidelity=fidelity, params=p,
-                   wall_time=wall)
+                   wall_time=wall, slip_control=slip_control)
 
 
 def _series(out: dict, record: list, chain: TractionChain, every: int, origin: float,

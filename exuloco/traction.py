@@ -49,6 +49,7 @@ SUBSTEP_TIME = {("dc", "averaged"): 1e-3, ("ac", "averaged"): 1e-3, ("ac", "swit
 INTEGRATOR = {("dc", "averaged"): "rk4", ("ac", "averaged"): "exponential",
               ("ac", "switching"): "rk4"}
 STEPPERS = {"rk4": rk4_step, "exponential": exponential_step}
+SLIP_CONTROL = ("axle", "common")
 
 
 def make_drive(kind: str, fidelity: str = "averaged"):
@@ -76,12 +77,16 @@ class TractionChain:
     creep_control : False runs without the creep controller (torque = request)
     substep : sub-step of the drives [s] (default by drive, ``SUBSTEP_TIME``)
     integrator : "rk4" | "exponential" (default by drive, ``INTEGRATOR``)
+    slip_control : "axle" (each axle's own cut: an inverter or a converter per axle) or
+        "common" (the largest cut applies to every axle: one main generator feeding all
+        motors, as on DC locomotives whose motors share the alternator-rectifier output)
     """
 
     def __init__(self, drive: str = "dc", axles: int = 6, notch: int = 8,
                  params: LocomotiveParameters | None = None, fidelity: str = "averaged",
                  controller: CreepControllerParameters | None = None, creep_control: bool = True,
-                 substep: float | None = None, integrator: str | None = None):
+                 substep: float | None = None, integrator: str | None = None,
+                 slip_control: str = "axle"):
         self.kind = str(drive).lower()
         self.fidelity = fidelity
         self.drive = make_drive(self.kind, fidelity)
@@ -97,6 +102,10 @@ class TractionChain:
         # one controller law over the axle bank: its state arrays hold one entry per axle
         self.controller = CreepController(self.controller_params)
         self.creep_control = bool(creep_control)
+        if slip_control not in SLIP_CONTROL:
+            raise ValueError(f"slip_control = {slip_control!r}; valid names: "
+                             + ", ".join(repr(k) for k in SLIP_CONTROL))
+        self.slip_control = slip_control
         self.substep = substep if substep is not None else SUBSTEP_TIME[(self.kind, fidelity)]
         if not self.substep > 0:
             raise ValueError(f"substep = {self.substep!r} s must be > 0")
@@ -148,6 +157,8 @@ class TractionChain:
         if self.creep_control:
             self.command = self.controller.step(dt, np.asarray(creeps, float), self.request)
             self.cut = self.controller.cut
+            if self.slip_control == "common":  # one actuator: the worst axle's cut for all
+                self.command = np.full(self.axles, self.request * (1.0 - float(np.max(self.cut))))
         else:
             self.command = np.full(self.axles, self.request)
 

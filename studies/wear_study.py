@@ -30,6 +30,11 @@ from exuloco.result_plots import (plot_axles, plot_creep_trajectory, plot_phase_
 from exuloco.scenario import scenario
 
 DRIVES = ("dc", "ac")
+#: run variants: label -> (drive, slip control). "dc-common": the DC drive with one main
+#: generator for all motors, so the worst axle's creep cut applies to all six (DC locomotives'
+#: power circuit); "dc" and "ac" cut each axle on its own (the paper's set-up)
+VARIANTS = {"dc": ("dc", "axle"), "ac": ("ac", "axle"), "dc-common": ("dc", "common")}
+DEFAULT_VARIANTS = ("dc", "ac", "dc-common")
 #: main comparison: Polach's wet set (it reaches the 4 % limit as the paper's DC model does);
 #: the paper's own Table 3 wet set as a check of what that set does
 SCENARIOS = ("dry-wet-polach", "dry-wet-dry-polach", "dry-wet-dry")
@@ -46,18 +51,20 @@ PAPER_WET_DRY_PEAK = {"dc": 7.8, "ac": 22.8}        # N/mm^2 right after wet -> 
 PAPER_BOGIE_PITCH_HZ = 3.55
 
 
-def _run_case(name: str, drive: str, step: float, folder: str) -> tuple[float, float]:
+def _run_case(name: str, variant: str, step: float, folder: str) -> tuple[float, float]:
     """Simulate one case and save it (in a worker process); return (wall, solver wall) [s]."""
     t0 = time.perf_counter()
-    r = simulate(scenario(name), drive=drive, step=step)
+    drive, slip_control = VARIANTS[variant]
+    r = simulate(scenario(name), drive=drive, step=step, slip_control=slip_control)
     r.save(folder)
     return time.perf_counter() - t0, r.wall_time
 
 
-def run_all(out: Path, drives=DRIVES, scenarios=SCENARIOS, step: float = 1e-3,
+def run_all(out: Path, drives=DEFAULT_VARIANTS, scenarios=SCENARIOS, step: float = 1e-3,
             log=print, reuse: bool = False, workers: int | None = None) -> dict:
-    """Simulate every (scenario, drive) in ``workers`` processes (default: one per core) and
-    save each under out/runs/<scenario>-<drive>/; return {(scenario, drive): Results}.
+    """Simulate every (scenario, variant) in ``workers`` processes (default: one per core) and
+    save each under out/runs/<scenario>-<variant>/; return {(scenario, variant): Results}.
+    ``drives`` are keys of ``VARIANTS`` ("dc", "ac", "dc-common").
 
     With ``reuse`` a run already saved there (complete: its summary.json exists) is loaded
     instead of simulated again."""
@@ -127,6 +134,15 @@ def claims(runs: dict, wet_dry: str, dry_wet: str) -> list[dict]:
                 "ours": f"wet steady traction per axle: DC {traction['dc']:.1f} kN, AC "
                         f"{traction['ac']:.1f} kN (AC/DC = {ratio:.3f}); paper DC 48.5, AC 57.4",
                 "agree": bool(1.1 <= ratio <= 1.2)})
+    if (dry_wet, "dc-common") in runs:
+        common = runs[(dry_wet, "dc-common")].phase_statistics()
+        t_common = common["wet steady"]["tangential_force_mean"].mean() / 1e3
+        r_common = traction["ac"] / t_common
+        out.append({"claim": "AC gives 10-20 % more traction than DC, DC with one main generator "
+                             "(common slip control)",
+                    "ours": f"wet steady traction per axle: DC common {t_common:.1f} kN, AC "
+                            f"{traction['ac']:.1f} kN (AC/DC = {r_common:.3f})",
+                    "agree": bool(1.1 <= r_common <= 1.2)})
     for d in DRIVES:
         r = runs[(wet_dry, d)]
         index = r["wear_index"].mean(axis=1) / N_PER_MM2  # axle mean, per contact
@@ -177,14 +193,14 @@ def _table4(runs: dict, name: str) -> str:
     lines = ["| phase | drive | wear index, axle mean [N/mm²] | worst axle | paper | "
              "wear rate per contact, axle mean [g/s] | paper | creep axle mean [%] | "
              "traction axle mean [kN] |", "|---|---|---|---|---|---|---|---|---|"]
-    for d in DRIVES:
+    for d in [v for v in VARIANTS if (name, v) in runs]:
         st = runs[(name, d)].phase_statistics()
         for ph, row in st.items():
             idx = row["wear_index_mean"] / N_PER_MM2
             std = row["wear_index_std"] / N_PER_MM2
             worst = int(np.argmax(idx))
             rate = row["wear_rate_mean"] * 1e3 / 2
-            paper = PAPER_TABLE4[d].get(ph)
+            paper = PAPER_TABLE4[VARIANTS[d][0]].get(ph)
             p_idx = f"{paper[0][0]} ± {paper[0][1]}" if paper else "–"
             p_rate = f"{paper[1][0]} ± {paper[1][1]}" if paper else "–"
             lines.append(f"| {ph} | {d.upper()} | {idx.mean():.2f} ± {std.mean():.2f} | "
@@ -195,7 +211,7 @@ def _table4(runs: dict, name: str) -> str:
 
 
 def _figures(runs: dict, name: str, out: Path) -> list[str]:
-    pair = {"DC": runs[(name, "dc")], "AC": runs[(name, "ac")]}
+    pair = {v.upper(): runs[(name, v)] for v in VARIANTS if (name, v) in runs}
     fig = out / "figures"
     files = [plot_speed(pair, fig / f"{name}_speed.png")]
     for q in ("creep", "traction", "wear_index"):
@@ -211,7 +227,7 @@ def _figures(runs: dict, name: str, out: Path) -> list[str]:
     return [str(Path(f).relative_to(out)) for f in files]
 
 
-def write_report(out, drives=DRIVES, scenarios=SCENARIOS, step: float = 1e-3,
+def write_report(out, drives=DEFAULT_VARIANTS, scenarios=SCENARIOS, step: float = 1e-3,
                  log=print, reuse: bool = False, workers: int | None = None) -> Path:
     """Run the study and write out/wear_report.md with figures/ and runs/ beside it
     (``reuse``: load runs already saved in out/runs instead of simulating them again)."""
@@ -248,7 +264,7 @@ def write_report(out, drives=DRIVES, scenarios=SCENARIOS, step: float = 1e-3,
         lines.append("")
     for name in scenarios:
         if not all((name, d) in runs for d in DRIVES):
-            continue
+            continue  # the report compares AC with DC: both are needed
         lines += [f"## {name}", "", "### Table 4, ours beside the paper's", "", _table4(runs, name),
                   "", "### Figures", ""]
         for f in _figures(runs, name, out):
@@ -271,11 +287,15 @@ DISCUSSION = """\
   our table lists the wear index per contact and the wear rate per contact (axle value / 2).
 - **AC against DC.** Both drives here take the same creep-controller command and both track a
   torque step within milliseconds (FOC current loops 100 Hz, DC armature loop 20 Hz), far faster
-  than the creep and bogie dynamics, so at the wheel they deliver almost the same torque: the
-  10-20 % traction difference and the 20 s longer settling that the paper reports for its AC
-  model do not follow from the physics of the drives themselves. They would follow from a
-  different creep controller or envelope per drive, which the paper does not describe; in our
-  model that is a parameter (`CreepControllerParameters`), not a property of the motor.
+  than the creep and bogie dynamics, so at the wheel they deliver the same torque: with a
+  controller per axle, the 10-20 % traction difference and the 20 s longer settling that the
+  paper reports for its AC model do not follow from the physics of the motors. What does
+  differ between AC and DC locomotives is the power circuit: an AC locomotive has an inverter
+  per axle (or per bogie), while the DC motors of a DC locomotive share one main generator, so
+  its wheel-slip control can only cut all motors together. The `DC-COMMON` runs model that
+  (`simulate(..., slip_control="common")`: the worst axle's cut for all six): in the wet the
+  four axles that still had adhesion lose traction with the two that slip, and AC then gives
+  the paper's 10-20 % more traction, for a physical reason the paper does not state.
 - **Oscillation.** After dry to wet the traction of the limited axles oscillates near 2.5 Hz:
   that is the creep control loop (its crossover at the 4 % hold point is 2.45 Hz,
   docs/reports/controllers/), whose rate-limited torque restoring makes it cycle about the

@@ -144,3 +144,23 @@ def test_summary_schema(wet_dc, tmp_path):
             assert len(row[key]) == 6
     wet_dc.save(tmp_path)
     assert json.loads((tmp_path / "summary.json").read_text())["drive"] == "dc"
+
+
+def test_common_slip_control_cuts_every_axle(wet_dc):
+    """One main generator: the worst axle's cut reaches all motors, so the axles that still had
+    adhesion lose traction too and the locomotive pulls less than with a cut per axle."""
+    common = simulate(SHORT_WET, drive="dc", slip_control="common")
+    m = common.window(2.0, 4.0)
+    command = common["torque_command"][m]
+    np.testing.assert_allclose(command, command[:, :1].repeat(6, axis=1), rtol=1e-12)
+    per_axle = wet_dc["tangential_force"][wet_dc.window(2.0, 4.0)].sum(axis=1).mean()
+    shared = common["tangential_force"][m].sum(axis=1).mean()
+    assert shared < 0.95 * per_axle
+    # the limiting axle settles towards the threshold (the shared cut settles more slowly);
+    # the others run far below it
+    assert common["creep"][common.window(1.0, 4.0)].max() < 0.04 + 0.01
+    assert common["creep"][common.window(3.0, 4.0)].max() < 0.04 + 0.005
+    assert np.all(common["creep"][m][:, [1, 2, 4, 5]] < 0.02)
+    assert common.summary()["slip_control"] == "common"
+    with pytest.raises(ValueError, match="slip_control"):
+        simulate(SHORT_WET, slip_control="bogie")
