@@ -174,6 +174,13 @@ def claims(runs: dict, wet_dry: str, dry_wet: str) -> list[dict]:
                         f"{mass['dc']:.1f} g, AC {mass['ac']:.1f} g (AC/DC = "
                         f"{mass['ac'] / mass['dc']:.3f})",
                 "agree": bool(mass["ac"] > 1.3 * mass["dc"])})
+    if (wet_dry, "dc-common") in runs:
+        m_common = runs[(wet_dry, "dc-common")].wear_mass().sum() * 1e3
+        out.append({"claim": "AC wears about 60 % more rail overall than DC with one main "
+                             "generator (common slip control)",
+                    "ours": f"wear mass after settling, {wet_dry}: DC common {m_common:.1f} g, "
+                            f"AC {mass['ac']:.1f} g (AC/DC = {mass['ac'] / m_common:.3f})",
+                    "agree": bool(mass["ac"] > 1.3 * m_common)})
     f_ac = dominant_frequency(ac, (10.0, 18.0))
     f_dc = dominant_frequency(dc, (10.0, 18.0))
     pitch = bogie_pitch_frequencies(ac.params)
