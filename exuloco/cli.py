@@ -41,8 +41,17 @@ def _simulate(args) -> int:
 
     from exuloco.simulation import simulate
 
+    from exuloco.cases import cut
+    from exuloco.scenario import scenario
+
+    chosen = scenario(args.scenario)
+    if args.duration is not None:  # a shorter look: later changes and phases dropped
+        if not 0 < args.duration <= chosen.duration:
+            raise ValueError(f"--duration = {args.duration} s is outside the allowed range "
+                             f"(0, {chosen.duration:g}] s of scenario {args.scenario!r}")
+        chosen = cut(chosen, args.duration, min(chosen.settling_time, 0.5 * args.duration))
     progress = None if args.quiet else ProgressBar(f"{args.scenario} {args.drive.upper()}")
-    result = simulate(args.scenario, drive=args.drive, params=args.params,
+    result = simulate(chosen, drive=args.drive, params=args.params,
                       fidelity=args.fidelity, step=args.step_ms / 1e3, progress=progress,
                       slip_control=args.slip_control)
     summary = result.summary()
@@ -129,6 +138,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--step-ms", type=float, default=1.0, help="mechanical step [ms]")
     sim.add_argument("--slip-control", choices=("axle", "common"), default="axle",
                      help="creep cut per axle, or the worst axle's cut for all (one generator)")
+    sim.add_argument("--duration", type=float, help="simulate only the first S seconds")
     sim.add_argument("--out", type=Path, help="write series.npz, summary.json, phases.csv here")
     sim.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     sim.add_argument("--quiet", action="store_true", help="no progress bar")

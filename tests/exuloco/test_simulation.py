@@ -164,3 +164,18 @@ def test_common_slip_control_cuts_every_axle(wet_dc):
     assert common.summary()["slip_control"] == "common"
     with pytest.raises(ValueError, match="slip_control"):
         simulate(SHORT_WET, slip_control="bogie")
+
+
+def test_cli_json_is_the_only_thing_on_stdout(tmp_path):
+    """`exuloco simulate --json` in a fresh process: stdout is one JSON object (Exudyn's import
+    note and the progress bar go to stderr), and --out holds the three files."""
+    import subprocess
+    import sys
+    out = tmp_path / "run"
+    done = subprocess.run([sys.executable, "-m", "exuloco.cli", "simulate", "--drive", "dc",
+                           "--scenario", "dry-wet-polach", "--duration", "0.6", "--json",
+                           "--out", str(out)], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    summary = json.loads(done.stdout)
+    assert summary["drive"] == "dc" and abs(summary["simulated_time_s"] - 0.6) < 1e-9
+    assert sorted(p.name for p in out.iterdir()) == ["phases.csv", "series.npz", "summary.json"]
