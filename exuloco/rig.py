@@ -86,11 +86,13 @@ from exuloco.scenario import FrictionChange, TimeSchedule, TrackSchedule
 DRIVES = ("dc", "ac")
 AXLES = 6  # Co-Co: the rig is one of six equal axles
 
-#: Load lost by the leading axle of each bogie under notch-8 traction [N]. Source: MODEL.md
-#: section 7 (21-DOF planning prototype, 24 kN m per axle and 480 kN load: about 53 kN; a hand
-#: moment balance gave 51.7 kN). The rig at ``static_axle_load - LEADING_AXLE_LOAD_TRANSFER``
-#: stands for that most-unloaded axle.
-LEADING_AXLE_LOAD_TRANSFER = 53e3
+#: Load lost by the leading axle of each bogie under notch-8 traction [N]. Source: this
+#: repository's 21-DOF model (``exuloco.model``, quasi-static start at 45 km/h, notch 8, preset
+#: load): axle 1 loses 74.7 kN and axle 4 (leading axle of the rear bogie) 82.6 kN, the bogie
+#: pitch moment 3 F (e + R) over the axle spacing plus the body-level shift; the rounded mean
+#: is used. (MODEL.md section 7's planning prototype gave about 53 kN.) The rig at
+#: ``static_axle_load - LEADING_AXLE_LOAD_TRANSFER`` stands for that most-unloaded axle.
+LEADING_AXLE_LOAD_TRANSFER = 78e3
 
 
 class RigDivergence(RuntimeError):

@@ -48,7 +48,7 @@ def test_dry_to_wet_creep_rises_then_is_held_at_threshold(dry_wet):
     before, after = window(r, 9.0, CHANGE), r.t >= CHANGE
     assert r.creep[before].max() < 0.01                      # dry: normal micro-slip
     peak = r.creep[after].max()
-    assert r.threshold < peak < r.threshold + 0.0075         # rises past 4 %, no macro-slip
+    assert r.threshold < peak < r.threshold + 0.01           # rises past 4 %, no macro-slip
     late = window(r, CHANGE + 2.0, CHANGE + 3.0)
     assert np.all(np.abs(r.creep[late] - r.threshold) < 5e-4)  # held at 4 %
     # the excursion above 4.25 % is short: the PI cuts within a few hundred ms
