@@ -94,10 +94,11 @@ def test_track_schedule_patch_edge_times():
             assert len(first) == 0
 
 
-def test_step_halving_changes_phase_statistics_under_1_percent():
+@pytest.mark.parametrize("drive", ["dc", "ac"])
+def test_step_halving_changes_phase_statistics_under_1_percent(drive):
     sc = SHORT_WET.replace(duration=2.5, phases=(Phase("dry", 0.5, 1.0), Phase("wet", 1.0, 2.5)))
-    coarse = simulate(sc, drive="dc", step=1e-3).phase_statistics()
-    fine = simulate(sc, drive="dc", step=5e-4).phase_statistics()
+    coarse = simulate(sc, drive=drive, step=1e-3).phase_statistics()
+    fine = simulate(sc, drive=drive, step=5e-4).phase_statistics()
     for phase in coarse:
         for name in ("creep_mean", "tangential_force_mean", "wear_index_mean"):
             a, b = coarse[phase][name], fine[phase][name]
@@ -179,3 +180,17 @@ def test_cli_json_is_the_only_thing_on_stdout(tmp_path):
     summary = json.loads(done.stdout)
     assert summary["drive"] == "dc" and abs(summary["simulated_time_s"] - 0.6) < 1e-9
     assert sorted(p.name for p in out.iterdir()) == ["phases.csv", "series.npz", "summary.json"]
+
+
+def test_switching_inverter_delivers_the_averaged_torque():
+    """The PWM inverter's step-mean wheel torque equals the averaged inverter's: the carrier
+    harmonics average out over a 1 ms step (the ripple itself is tested in tests/drives, at
+    the carrier's time scale, which 1 ms samples cannot resolve)."""
+    sc = Scenario("pwm", initial_speed=SPEED, duration=0.06, load_force=PRESET_LOAD_FORCE,
+                  settling_time=0.0)
+    switching = simulate(sc, drive="ac", fidelity="switching", output_step=1e-3)
+    averaged = simulate(sc, drive="ac", output_step=1e-3)
+    m = switching.window(0.02, 0.06)
+    mean_sw = switching["wheel_torque"][m].mean(axis=0)
+    mean_av = averaged["wheel_torque"][m].mean(axis=0)
+    np.testing.assert_allclose(mean_sw, mean_av, rtol=0.01)
