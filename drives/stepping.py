@@ -60,6 +60,12 @@ either step, but the one step in which a voltage limit is left carries 3-4 % of 
 step (the saturated Jacobian held to the step's end), decaying with the loop (1.6 ms); 4
 substeps bring it to 0.04 % at 1 ms.
 
+``euler_step`` (forward Euler) for the switching inverter: six axles at 60-130 rad/s and
+2000-5000 N m, 1 ms outer steps, against RK4 at 0.5 us, worst step-mean torque error / mean
+over 15 ms / cost per step: RK4 10 us 1.2 % / 0.66 % / 34 ms; Euler 10 us 4.2 % / 1.9 % /
+8 ms; Euler 5 us 1.4 % / 0.79 % / 16 ms; Euler 2.5 us 1.1 % / 0.29 % / 31 ms. Euler at 5 us
+is as accurate as RK4 at 10 us for half the cost (the edges, not the stages, set the error).
+
 Switching inverter (1 kHz carrier, natural sampling), steady 4000 N m at 95-105 rad/s, 1 ms
 outer steps against RK4 at 0.5 us: the error is first order in the sub-step (the PWM edges
 fall inside sub-steps). Worst step-mean torque error 5.5 % at 50 us, 1.8 % at 20 us, 1.0 % at
@@ -157,6 +163,32 @@ def rk4_step(drive, t: float, x, u, dt: float, substeps: int = 1, *,
         x = x + h6 * (k1 + 2.0 * (k2 + k3) + k4)
     if average_torque:
         return x, total / (6.0 * substeps)
+    return x
+
+
+def euler_step(drive, t: float, x, u, dt: float, substeps: int = 1, *,
+               average_torque: bool = False):
+    """Advance ``x`` by ``dt`` with forward Euler in ``substeps`` sub-steps, ``u`` held.
+
+    For the switching inverter: its PWM edges fall inside sub-steps, so any fixed-step method
+    is first order in the sub-step there, and one stage per sub-step buys more edge
+    resolution than four (RK4) for the same cost. With the drive's poles at |lambda| <= 630
+    1/s the Euler truncation per 5 us sub-step, (h lambda)^2 / 2 = 5e-6, is far below the edge
+    error (see the module docstring for the measured comparison). Same arguments and returns
+    as ``rk4_step``; the step-mean torque is the rectangle rule over the sub-step starts.
+    """
+    _check_step(dt, substeps)
+    x = np.asarray(x, dtype=float)
+    held = drive.hold(np.asarray(u, dtype=float))
+    f = drive.held_derivatives
+    h = dt / substeps
+    total = 0.0
+    for k in range(substeps):
+        if average_torque:
+            total = total + drive.torque(x)
+        x = x + h * f(t + k * h, x, held)
+    if average_torque:
+        return x, total / substeps
     return x
 
 

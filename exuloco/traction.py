@@ -34,7 +34,7 @@ import numpy as np
 
 from drives import (TRACTIVE_EFFORT_RATE, ACDrive, CreepController, CreepControllerParameters,
                     DCDrive, EnvelopeParameters, RampLimiter, creep, motor_torque)
-from drives.stepping import check_finite, exponential_step, rk4_step
+from drives.stepping import check_finite, euler_step, exponential_step, rk4_step
 from exuloco._fields import lookup
 from exuloco.parameters import LocomotiveParameters
 
@@ -44,11 +44,13 @@ DRIVES = {"dc": DCDrive, "ac": ACDrive}
 #: DC, RK4 one step per ms: 8.5e-5 % of a torque step (fastest pole -126 1/s);
 #: AC averaged, exponential Euler one step per ms: 4e-8 % (the decoupled current loops are
 #: linear), 3.4 % only in the one step that leaves a voltage limit, decaying in 1.6 ms;
-#: AC switching, RK4 at 10 us: 1 % of the step-mean torque (the 1 kHz carrier's edges).
-SUBSTEP_TIME = {("dc", "averaged"): 1e-3, ("ac", "averaged"): 1e-3, ("ac", "switching"): 1e-5}
+#: AC switching, forward Euler at 5 us: the PWM edges make any fixed step first order, and
+#: Euler at 5 us matches RK4 at 10 us (worst step-mean torque 1.4 % against 1.2 %, six axles
+#: at 60-130 rad/s, 0.5 us reference) at half the cost.
+SUBSTEP_TIME = {("dc", "averaged"): 1e-3, ("ac", "averaged"): 1e-3, ("ac", "switching"): 5e-6}
 INTEGRATOR = {("dc", "averaged"): "rk4", ("ac", "averaged"): "exponential",
-              ("ac", "switching"): "rk4"}
-STEPPERS = {"rk4": rk4_step, "exponential": exponential_step}
+              ("ac", "switching"): "euler"}
+STEPPERS = {"rk4": rk4_step, "exponential": exponential_step, "euler": euler_step}
 SLIP_CONTROL = ("axle", "common")
 
 
@@ -76,7 +78,7 @@ class TractionChain:
     controller : CreepControllerParameters (default: its gains, threshold = params.creep_threshold)
     creep_control : False runs without the creep controller (torque = request)
     substep : sub-step of the drives [s] (default by drive, ``SUBSTEP_TIME``)
-    integrator : "rk4" | "exponential" (default by drive, ``INTEGRATOR``)
+    integrator : "rk4" | "exponential" | "euler" (default by drive, ``INTEGRATOR``)
     slip_control : "axle" (each axle's own cut: an inverter or a converter per axle) or
         "common" (the largest cut applies to every axle: one main generator feeding all
         motors, as on DC locomotives whose motors share the alternator-rectifier output)

@@ -297,3 +297,27 @@ def test_stepper_arguments_are_checked():
     with pytest.raises(FloatingPointError, match="'current_integrator' on axle 3 at t = 0.5"):
         check_finite(drive, 0.5, bad)
     check_finite(drive, 0.5, x)
+
+
+def test_euler_step_is_first_order_and_delivers_the_switching_mean_torque():
+    from drives.stepping import euler_step
+    from scipy.linalg import expm
+    drive = DCDrive()
+    x0 = drive.initial_state(1000.0, 130.0)
+    u = np.array([3000.0, 130.0, drive.nominal_dc_link_voltage])
+    # the unsaturated DC loop is linear: x' = A x + b, exact by the matrix exponential
+    lin = drive.linearize(3000.0, 130.0)
+    x_end = drive.initial_state(3000.0, 130.0)
+    exact = x_end + expm(lin.A * 2e-3) @ (x0 - x_end)
+    errors = [np.abs(euler_step(drive, 0.0, x0, u, 2e-3, n) - exact).max() for n in (20, 40, 80)]
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all(np.abs(orders - 1.0) < 0.1), orders
+    sw = ACDrive(fidelity="switching")
+    speeds, refs = np.array([60.0, 100.0, 120.0]), np.array([5000.0, 4000.0, 2000.0])
+    x = np.column_stack([sw.initial_state(t, w) for t, w in zip(refs, speeds)])
+    uu = np.array([refs, speeds, np.full(3, sw.nominal_dc_link_voltage)])
+    means = []
+    for k in range(20):  # 20 ms, 1 ms steps of 200 Euler sub-steps (5 us)
+        x, mean = euler_step(sw, k * 1e-3, x, uu, 1e-3, 200, average_torque=True)
+        means.append(mean)
+    assert np.allclose(np.mean(means[8:], axis=0), refs, rtol=0.01)
