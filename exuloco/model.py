@@ -302,17 +302,25 @@ class LocomotiveModel:
         return len(self.dof_labels)
 
     def state_from_coordinates(self, t, q, v) -> ModelState:
-        """A :class:`ModelState` from ODE2 coordinates and velocities (numpy arrays)."""
+        """A :class:`ModelState` from ODE2 coordinates and velocities (lists or numpy arrays).
+
+        Works on plain floats: it also runs once per step in the pre-step function, where six
+        numbers per quantity make numpy's per-call overhead the larger cost.
+        """
+        q = q.tolist() if hasattr(q, "tolist") else q
+        v = v.tolist() if hasattr(v, "tolist") else v
         p, lay = self.params, self.layout
-        e = lay.wheel_centre_below_bogie
-        speed = float(v[0])
-        omega = -v[WHEEL_SPIN]
-        vx = np.repeat([v[3] + e * v[5], v[6] + e * v[8]], 3)
-        creep = (p.wheel_radius * omega - vx) / max(abs(speed), self.min_speed)
-        normal = np.maximum(0.0, self.initial["contact_preload"] - p.contact_stiffness * q[WHEEL_Z]
-                            - p.rail_damping * v[WHEEL_Z])
-        pos = np.asarray(lay.axle_x) + np.repeat([q[3], q[6]], 3)
-        return ModelState(t, speed, omega, creep, normal, pos)
+        R, e, axle_x = p.wheel_radius, lay.wheel_centre_below_bogie, lay.axle_x
+        N0, kc, dc = self.initial["contact_preload"], p.contact_stiffness, p.rail_damping
+        speed = v[0]
+        vs = abs(speed) if abs(speed) > self.min_speed else self.min_speed
+        omega = [-w for w in v[15:21]]
+        vx = (v[3] + e * v[5], v[6] + e * v[8])
+        creep = [(R * omega[i] - vx[i // 3]) / vs for i in range(N_AXLES)]
+        normal = [max(0.0, N0 - kc * q[9 + i] - dc * v[9 + i]) for i in range(N_AXLES)]
+        pos = [axle_x[i] + q[3 + 3 * (i // 3)] for i in range(N_AXLES)]
+        return ModelState(t, float(speed), np.array(omega), np.array(creep), np.array(normal),
+                          np.array(pos))
 
     def current_state(self) -> ModelState:
         sd = self.mbs.systemData
@@ -601,21 +609,6 @@ def _install_prestep(model: LocomotiveModel) -> None:
         mbs.SetLoadParameter(reaction[0], "load", float(tq[0] + tq[1] + tq[2]))
         mbs.SetLoadParameter(reaction[1], "load", float(tq[3] + tq[4] + tq[5]))
 
-    R, e = p.wheel_radius, lay.wheel_centre_below_bogie
-
-    def fast_state(t, q, v):
-        """state_from_coordinates on plain lists (the per-step path: no small numpy ops)."""
-        speed = v[0]
-        vs = abs(speed) if abs(speed) > vmin else vmin
-        omega = [-w for w in v[15:21]]
-        vx1, vx2 = v[3] + e * v[5], v[6] + e * v[8]
-        creep = [(R * omega[i] - (vx1 if i < 3 else vx2)) / vs for i in rng]
-        normal = [max(0.0, N0 - kc * q[9 + i] - dc * v[9 + i]) for i in rng]
-        x1, x2 = q[3], q[6]
-        pos = [axle_x[i] + (x1 if i < 3 else x2) for i in rng]
-        return ModelState(t, speed, np.array(omega), np.array(creep), np.array(normal),
-                          np.array(pos))
-
     def prestep(mbs_, t):
         q = sd.GetODE2Coordinates().tolist()
         v = sd.GetODE2Coordinates_t().tolist()
@@ -631,7 +624,7 @@ def _install_prestep(model: LocomotiveModel) -> None:
             apply_friction(friction_of(t, [axle_x[0] + x1, axle_x[1] + x1, axle_x[2] + x1,
                                            axle_x[3] + x2, axle_x[4] + x2, axle_x[5] + x2]))
         if torque_func is not None:
-            tq = np.asarray(torque_func(t, fast_state(t, q, v)), float)
+            tq = np.asarray(torque_func(t, model.state_from_coordinates(t, q, v)), float)
             if tq.shape != (N_AXLES,) or not np.all(np.isfinite(tq)):
                 raise ModelDivergence(f"torque hook returned {tq!r} at t = {t:.6g} s")
             apply_torque(tq)
@@ -817,7 +810,7 @@ def _quasi_static(model, V0, torque, q, v, tol=1e-9, max_iter=30):
         if np.linalg.norm(r) <= tol * force_scale:
             break
         if Jac is None or it % 4 == 0:
-            Jac = np.empty((n, len(z)))  # noqa: the loop below fills it
+            Jac = np.empty((n, len(z)))
             for j in range(len(z)):
                 dz = np.zeros(len(z))
                 dz[j] = scale[j]

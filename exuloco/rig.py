@@ -78,12 +78,13 @@ from contact import condition as friction_condition
 from contact import hertz_patch
 from contact.friction import FrictionCondition
 from contact.polach import polach_law
-from drives import (ACDrive, CreepController, CreepControllerParameters, DCDrive,
+from drives import (CreepController, CreepControllerParameters,
                     EnvelopeParameters, TractionDrive, check_notch, creep, motor_torque)
 from exuloco.parameters import LocomotiveParameters
+from exuloco import traction
 from exuloco.scenario import FrictionChange, TimeSchedule, TrackSchedule
 
-DRIVES = ("dc", "ac")
+DRIVES = tuple(traction.DRIVES)
 AXLES = 6  # Co-Co: the rig is one of six equal axles
 
 #: Load lost by the leading axle of each bogie under notch-8 traction [N]. Source: this
@@ -233,18 +234,15 @@ def make_drive(drive: str | TractionDrive = "dc", fidelity: str = "averaged") ->
             raise ValueError(f"run_rig: fidelity = {fidelity!r} differs from the given drive's "
                              f"{getattr(drive, 'fidelity', 'averaged')!r}; set it on the drive")
         return drive
-    if drive not in DRIVES:
-        raise ValueError(f"run_rig: drive = {drive!r} is not a known drive; valid names: "
-                         + ", ".join(repr(d) for d in DRIVES))
-    if drive == "dc":
-        if fidelity != "averaged":
-            raise ValueError(f"run_rig: fidelity = {fidelity!r} applies to the AC drive only "
-                             "(the DC drive has no inverter)")
-        return DCDrive()
     try:
-        return ACDrive(fidelity=fidelity)
+        return traction.make_drive(drive, fidelity)
+    except KeyError:
+        raise ValueError(f"run_rig: drive = {drive!r} is not a known drive; valid names: "
+                         + ", ".join(repr(d) for d in DRIVES)) from None
     except ValueError as err:
-        raise ValueError(f"run_rig: fidelity: {err}") from None
+        text = str(err)
+        raise ValueError(f"run_rig: {text}" if text.startswith("fidelity")
+                         else f"run_rig: fidelity: {text}") from None
 
 
 class Rig:

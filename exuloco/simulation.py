@@ -5,8 +5,9 @@ A Simulation ties together the parameter set (``LocomotiveParameters``), the sce
 "ac", fidelity "averaged" | "switching") and the solver settings (mechanical step h). It
 builds the Exudyn locomotive from that plain data (``exuloco.model``), lets the model call the
 traction chain (``exuloco.traction``) once per step through its torque hook (a documented
-co-simulation: drives sub-stepped with RK4 over each step, zero-order hold on the wheel speed,
-controller sampled at 1 kHz), and turns the record into a ``Results`` with the wear series.
+co-simulation: drives stepped by ``drives.stepping`` over each step, zero-order hold on the
+wheel speed, controller sampled at 1 kHz), and turns the record into a ``Results`` with the
+wear series.
 
 Everything the run needs is validated before Exudyn starts; a run that diverges or produces
 NaN raises ``SimulationDiverged`` naming the time, the axle and the quantity, and nothing is
@@ -69,7 +70,7 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
     controller : creep-controller settings (threshold 4 %, gains)
     creep_control : False disables the creep controller (torque = envelope request)
     substep : sub-step of the drives [s] (default per drive, ``traction.SUBSTEP_TIME``)
-    integrator : drive integrator "rk4" | "exponential" (default per drive,
+    integrator : drive integrator "rk4" | "exponential" | "euler" (default per drive,
         ``traction.INTEGRATOR``)
     slip_control : "axle" (each axle cut on its own) or "common" (the worst axle's cut for all
         six, as one main generator feeding all DC motors does; ``traction.TractionChain``)
@@ -187,7 +188,8 @@ def _series(out: dict, record: list, chain: TractionChain, every: int, origin: f
     series["torque_command"] = np.stack([record[j][3] for j in sel])
     series["creep_cut"] = np.stack([record[j][4] for j in sel])
     drive = chain.drive
-    series["motor_torque"] = np.array([[drive.torque(xx[:, a]) for a in range(AXLES)] for xx in x])
+    states = x.transpose(1, 0, 2).reshape(len(drive.state_names), -1)  # the batch layout
+    series["motor_torque"] = np.asarray(drive.torque(states)).reshape(len(x), AXLES)
     for k, name in enumerate(drive.state_names):
         series[f"drive_{name}"] = x[:, k, :]
     codes = {name: i for i, name in enumerate(CONDITION_NAMES)}

@@ -8,7 +8,8 @@ the state at the start of the step and returns the wheel torque of every axle fo
    vehicle speed, rate-limited, and each axle's ``CreepController`` turns it into a motor
    torque command from that axle's creep (zero-order hold until the next sample);
 2. the drives (one identical drive per axle, vectorised over axles) are integrated over h with
-   ``drives.stepping`` (RK4 or exponential Euler, ``INTEGRATOR``), the motor speed held at
+   ``drives.stepping`` (RK4, exponential Euler or forward Euler, ``INTEGRATOR``), the motor
+   speed held at
    gear_ratio x wheel angular speed of the step start (zero-order hold: the wheel speed
    changes by far less than 1e-3 over a step);
 3. the torque applied to the wheels over the step is gear_ratio x the step-mean motor torque
@@ -59,8 +60,8 @@ def make_drive(kind: str, fidelity: str = "averaged"):
     cls = lookup(DRIVES, kind, "drive", "drives")
     if cls is DCDrive:
         if fidelity not in ("averaged",):
-            raise ValueError(f"fidelity = {fidelity!r}: the DC drive has only 'averaged' (its "
-                             "converter is modelled by its mean voltage)")
+            raise ValueError(f"fidelity = {fidelity!r} applies to the AC drive only (the DC drive "
+                             "has no inverter)")
         return DCDrive()
     return ACDrive(fidelity=fidelity)
 
@@ -121,7 +122,7 @@ class TractionChain:
                                 / p.gear_ratio)
         self.vdc = self.drive.nominal_dc_link_voltage
         self._gear = p.gear_ratio
-        self._n_states = len(self.drive.state_names)
+        self._vdc_row = np.full(self.axles, self.vdc)  # the held DC link, once
 
     # ------------------------------------------------------------------------------------
     def start(self, speed: float, angular_speed) -> np.ndarray:
@@ -176,7 +177,7 @@ class TractionChain:
             self.sample(self.t, speed, creep(omega, self.params.wheel_radius, speed, floor))
             self._next_sample += self.controller_params.sample_period
         n = max(1, math.ceil(h / self.substep - 1e-9))
-        u = np.vstack([self.command, self._gear * omega, np.full(self.axles, self.vdc)])
+        u = np.vstack([self.command, self._gear * omega, self._vdc_row])
         x, mean_torque = self._step(self.drive, self.t, self.x, u, h, n, average_torque=True)
         check_finite(self.drive, t_end, x)
         self.x, self.t = x, t_end

@@ -248,17 +248,25 @@ def test_ac_drive_under_rk4_step_settles_to_the_torque_reference():
     assert np.all(np.abs(x[3]) < 1e-3 * np.abs(x[2]))
 
 
-def test_switching_drive_under_rk4_step_delivers_the_mean_torque():
+SWITCHING_REFS = np.array([5000.0, 4000.0, 2000.0])
+
+
+def switching_mean_torques(stepper, steps: int, substeps: int) -> np.ndarray:
+    """Step-mean torques [N m] of three switching drives at 60-120 rad/s, 1 ms steps."""
     drive = ACDrive(fidelity="switching")
     speeds = np.array([60.0, 100.0, 120.0])
-    refs = np.array([5000.0, 4000.0, 2000.0])
-    x = np.column_stack([drive.initial_state(t, w) for t, w in zip(refs, speeds)])
-    u = np.array([refs, speeds, np.full(3, drive.nominal_dc_link_voltage)])
+    x = np.column_stack([drive.initial_state(t, w) for t, w in zip(SWITCHING_REFS, speeds)])
+    u = np.array([SWITCHING_REFS, speeds, np.full(3, drive.nominal_dc_link_voltage)])
     means = []
-    for k in range(30):  # 30 ms, 1 ms steps of 100 RK4 sub-steps (10 us)
-        x, mean = rk4_step(drive, k * 1e-3, x, u, 1e-3, 100, average_torque=True)
+    for k in range(steps):
+        x, mean = stepper(drive, k * 1e-3, x, u, 1e-3, substeps, average_torque=True)
         means.append(mean)
-    assert np.allclose(np.mean(means[10:], axis=0), refs, rtol=0.01)
+    return np.array(means)
+
+
+def test_switching_drive_under_rk4_step_delivers_the_mean_torque():
+    means = switching_mean_torques(rk4_step, 30, 100)  # 30 ms of 10 us RK4 sub-steps
+    assert np.allclose(np.mean(means[10:], axis=0), SWITCHING_REFS, rtol=0.01)
 
 
 def test_one_axle_and_the_batch_agree_and_average_torque():
@@ -312,12 +320,5 @@ def test_euler_step_is_first_order_and_delivers_the_switching_mean_torque():
     errors = [np.abs(euler_step(drive, 0.0, x0, u, 2e-3, n) - exact).max() for n in (20, 40, 80)]
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert np.all(np.abs(orders - 1.0) < 0.1), orders
-    sw = ACDrive(fidelity="switching")
-    speeds, refs = np.array([60.0, 100.0, 120.0]), np.array([5000.0, 4000.0, 2000.0])
-    x = np.column_stack([sw.initial_state(t, w) for t, w in zip(refs, speeds)])
-    uu = np.array([refs, speeds, np.full(3, sw.nominal_dc_link_voltage)])
-    means = []
-    for k in range(20):  # 20 ms, 1 ms steps of 200 Euler sub-steps (5 us)
-        x, mean = euler_step(sw, k * 1e-3, x, uu, 1e-3, 200, average_torque=True)
-        means.append(mean)
-    assert np.allclose(np.mean(means[8:], axis=0), refs, rtol=0.01)
+    means = switching_mean_torques(euler_step, 20, 200)  # 20 ms of 5 us Euler sub-steps
+    assert np.allclose(np.mean(means[8:], axis=0), SWITCHING_REFS, rtol=0.01)
