@@ -28,10 +28,49 @@ import math
 
 import numpy as np
 
+from drives._kernel import kernel
 from drives.base import TractionDrive
-from drives.foc import FieldOrientedController, FOCParameters
-from drives.induction_motor import InductionMotor, InductionMotorParameters
-from drives.inverter import Inverter, InverterParameters
+from drives.foc import FieldOrientedController, FOCParameters, control, integrator_rates
+from drives.induction_motor import InductionMotor, InductionMotorParameters, motor_rates
+from drives.inverter import Inverter, InverterParameters, limited_voltage, switched_voltage
+
+
+@kernel
+def ac_voltages(t, isd, isq, x_d, x_q, theta, vd_delayed, vq_delayed, held, control_c,
+                switching, switching_frequency, delay):
+    """(control terms, applied dq voltage [V]) of the FOC and the inverter: the delayed or the
+    direct reference, limited to the voltage circle (averaged) or modulated (switching: the
+    dq reference rotated to alpha-beta by the field angle, switched, rotated back)."""
+    i_d_ref, i_q_ref, _, w_r, slip_gain, ff_d, ff_q, limit, neg_limit, limit2, vdc = held
+    kp, sls = control_c[0], control_c[1]
+    terms = control(x_d, x_q, isd, isq, i_d_ref, i_q_ref, w_r, slip_gain, ff_d, ff_q, limit,
+                    neg_limit, limit2, kp, sls)
+    vd, vq = terms[2]
+    if delay > 0:
+        vd, vq = vd_delayed + 0.0 * vd, vq_delayed + 0.0 * vq
+    if switching:
+        c, s = np.cos(theta), np.sin(theta)
+        va, vb = switched_voltage(t, c * vd - s * vq, s * vd + c * vq, vdc, switching_frequency)
+        return terms, (c * va + s * vb, c * vb - s * va)
+    return terms, limited_voltage(vd, vq, limit)
+
+
+@kernel
+def ac_rates(t, isd, isq, prd, prq, x_d, x_q, theta, vd_delayed, vq_delayed, held, motor_c,
+             control_c, switching, switching_frequency, delay):
+    """d/dt of the AC drive's nine states (motor four, controller three, inverter delay two;
+    the delay rates are 0 without a delay) for held input terms ``held``."""
+    terms, (vd, vq) = ac_voltages(t, isd, isq, x_d, x_q, theta, vd_delayed, vq_delayed, held,
+                                  control_c, switching, switching_frequency, delay)
+    (e_d, e_q), (ud, uq), (vd_ref, vq_ref), w_e = terms
+    sls, kemf, kflux, rsig, ar, br = motor_c
+    did, diq, dpd, dpq = motor_rates(isd, isq, prd, prq, vd, vq, held[3], w_e, sls, kemf,
+                                     kflux, rsig, ar, br)
+    dxd, dxq = integrator_rates(e_d, e_q, ud, uq, vd_ref, vq_ref, control_c[2], control_c[3])
+    if delay > 0:
+        return (did, diq, dpd, dpq, dxd, dxq, w_e, (vd_ref - vd_delayed) / delay,
+                (vq_ref - vq_delayed) / delay)
+    return did, diq, dpd, dpq, dxd, dxq, w_e, 0.0 * vd_ref, 0.0 * vq_ref
 
 
 class ACDrive(TractionDrive):
@@ -68,6 +107,23 @@ class ACDrive(TractionDrive):
         if self._delay > 0:
             names += ("inverter_voltage_d", "inverter_voltage_q")
         self.state_names = names
+        fc = self.controller
+        self._control_c = (fc._kp, fc._sls, fc._ki, fc._tt)
+        self._fsw = self.inverter.params.switching_frequency
+        self._kernel_c = self.kernel_constants()
+
+    kernel_kind = 1  # drives.compiled.AC
+
+    def kernel_constants(self) -> np.ndarray:
+        """The constants of ``input_terms`` (12), ``motor_rates`` (6), the controller (kp,
+        sigma Ls, ki, Tt), switching (1/0), carrier frequency [Hz], delay [s] and the torque
+        constant, in the order ``drives.compiled`` passes them."""
+        return np.array(self.controller.input_constants + self.motor.kernel_constants
+                        + self._control_c + (float(self._switching), self._fsw, self._delay,
+                                             self.motor._kt))
+
+    def _delayed(self, x):
+        return (x[7], x[8]) if self._delay > 0 else (x[0], x[1])
 
     def _linearizable(self) -> None:
         if self.fidelity != "averaged":
@@ -81,24 +137,15 @@ class ACDrive(TractionDrive):
 
     def _voltages(self, t, x, held):
         """(controller terms, applied dq voltage) for state x and held input terms."""
-        control = self.controller.control(x[4], x[5], x[0], x[1], held)
-        vd, vq = (x[7], x[8]) if self._delay > 0 else control[2]
-        if self._switching:
-            c, s = np.cos(x[6]), np.sin(x[6])
-            va, vb = self.inverter.switched(t, c * vd - s * vq, s * vd + c * vq, held[10])
-            return control, (c * va + s * vb, c * vb - s * va)
-        return control, self.inverter.limited(vd, vq, held[7])
+        return ac_voltages(float(t), x[0], x[1], x[4], x[5], x[6], *self._delayed(x), held,
+                           self._control_c, self._switching, self._fsw, self._delay)
 
     def held_derivatives(self, t: float, x, held) -> np.ndarray:
         """``derivatives`` with the input terms ``held = hold(u)`` computed beforehand."""
-        control, (vd, vq) = self._voltages(t, x, held)
-        w_e = control[3]
-        rows = (self.motor.rates(x[0], x[1], x[2], x[3], vd, vq, held[3], w_e)
-                + self.controller.integrator_rates(control) + (w_e,))
-        if self._delay > 0:
-            vd_ref, vq_ref = control[2]
-            rows += ((vd_ref - x[7]) / self._delay, (vq_ref - x[8]) / self._delay)
-        return np.array(rows)
+        rows = ac_rates(float(t), x[0], x[1], x[2], x[3], x[4], x[5], x[6], *self._delayed(x),
+                        held, self.motor.kernel_constants, self._control_c, self._switching,
+                        self._fsw, self._delay)
+        return np.array(rows[:len(self.state_names)])
 
     def derivatives(self, t: float, x, u) -> np.ndarray:
         """Time derivatives of the state (units of the state per second).

@@ -36,7 +36,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drives._kernel import kernel
 from drives._parameters import Parameters, param
+
+
+@kernel
+def _creep(wheel_angular_speed, wheel_radius, speed, speed_floor):
+    return (wheel_angular_speed * wheel_radius - speed) / np.maximum(np.abs(speed), speed_floor)
 
 
 def creep(wheel_angular_speed, wheel_radius: float, speed, speed_floor: float = 0.5):
@@ -47,9 +53,11 @@ def creep(wheel_angular_speed, wheel_radius: float, speed, speed_floor: float = 
     >>> round(creep(25.0, 0.5, 12.0), 4)
     0.0417
     """
-    v = np.asarray(speed, dtype=float)
-    out = (np.asarray(wheel_angular_speed) * wheel_radius - v) / np.maximum(np.abs(v), speed_floor)
-    return float(out) if np.ndim(out) == 0 else out
+    if np.ndim(wheel_angular_speed) == 0 and np.ndim(speed) == 0:
+        return float(_creep(float(wheel_angular_speed), float(wheel_radius), float(speed),
+                            float(speed_floor)))
+    return _creep(np.asarray(wheel_angular_speed, dtype=float), float(wheel_radius),
+                  np.asarray(speed, dtype=float), float(speed_floor))
 
 
 @dataclass(frozen=True)
@@ -71,6 +79,20 @@ class CreepControllerParameters(Parameters):
                                100.0)
 
 
+@kernel
+def creep_control_law(creep, integral, cut, dt, threshold, proportional_gain, integral_gain,
+                      restore_rate):
+    """One sample of the creep law: (new integral, new cut) in [0, 1] from the creep [1].
+
+    PI on the creep in excess of the threshold, both parts clipped to [0, 1]; the cut falls
+    back by at most ``restore_rate`` dt per sample, so torque is restored gradually.
+    """
+    excess = np.abs(creep) - threshold
+    integral = np.minimum(np.maximum(integral + integral_gain * excess * dt, 0.0), 1.0)
+    raw = np.minimum(np.maximum(proportional_gain * excess + integral, 0.0), 1.0)
+    return integral, np.maximum(raw, cut - restore_rate * dt)
+
+
 class CreepController:
     """Discrete creep controller with explicit state; call ``step`` once per sample.
 
@@ -86,7 +108,8 @@ class CreepController:
     """
 
     def __init__(self, params: CreepControllerParameters | None = None):
-        self.params = CreepControllerParameters() if params is None else params
+        self.params = p = CreepControllerParameters() if params is None else params
+        self._law = (p.threshold, p.proportional_gain, p.integral_gain, p.restore_rate)
         self.reset()
 
     def reset(self) -> None:
@@ -98,13 +121,17 @@ class CreepController:
         """Advance one sample of length ``dt`` [s]; return the torque command [N m]."""
         if not dt > 0:
             raise ValueError(f"dt = {dt!r} s is outside the allowed range (0, inf)")
-        p = self.params
         # one axle (floats) or a bank of axles (the state arrays take the creep's shape)
-        excess = np.abs(creep) - p.threshold
-        self.integral = np.minimum(np.maximum(self.integral + p.integral_gain * excess * dt, 0.0),
-                                   1.0)
-        raw = np.minimum(np.maximum(p.proportional_gain * excess + self.integral, 0.0), 1.0)
-        self.cut = np.maximum(raw, self.cut - p.restore_rate * dt)
+        if np.ndim(creep) == 0:
+            creep = float(creep)
+            self.integral, self.cut = float(self.integral), float(self.cut)
+        else:
+            creep = np.asarray(creep, dtype=float)
+            if np.ndim(self.cut) == 0:
+                self.integral, self.cut = (np.full(creep.shape, self.integral),
+                                           np.full(creep.shape, self.cut))
+        self.integral, self.cut = creep_control_law(creep, self.integral, self.cut, float(dt),
+                                                    *self._law)
         if np.ndim(self.cut) == 0:
             self.integral, self.cut = float(self.integral), float(self.cut)
             return float(torque_request * (1.0 - self.cut))

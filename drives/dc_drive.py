@@ -27,9 +27,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drives._kernel import kernel
 from drives._parameters import Parameters, param
 from drives.base import TractionDrive, float_if_scalar
-from drives.dc_motor import DCMotor, DCMotorParameters
+from drives.dc_motor import DCMotor, DCMotorParameters, armature_rate, back_emf
 
 
 @dataclass(frozen=True)
@@ -79,6 +80,34 @@ def design_current_regulator(motor: DCMotorParameters, bandwidth: float) -> Curr
                                  motor.time_constant)
 
 
+@kernel
+def dc_hold(torque_reference, motor_speed, dc_link_voltage, flux_constant, max_current):
+    """The input-only terms: (current reference = torque / k_phi clipped to +-max_current [A],
+    back-EMF [V], V_dc, -V_dc [V])."""
+    current = np.minimum(np.maximum(torque_reference / flux_constant, -max_current), max_current)
+    return (current, back_emf(motor_speed, flux_constant), dc_link_voltage,
+            -1.0 * dc_link_voltage)
+
+
+@kernel
+def dc_voltage(current, integrator, current_reference, emf, v_max, v_min, kp):
+    """(current error [A], unlimited and limited armature voltage [V]): PI plus the back-EMF
+    fed forward, clipped to [v_min, v_max]."""
+    error = current_reference - current
+    unsat = kp * error + integrator + emf
+    return error, unsat, np.minimum(np.maximum(unsat, v_min), v_max)
+
+
+@kernel
+def dc_rates(current, integrator, current_reference, emf, v_max, v_min, kp, ki, tracking_time,
+             resistance, inductance):
+    """d/dt of (armature current [A/s], integrator [V/s]) with back-calculation anti-windup."""
+    error, unsat, volts = dc_voltage(current, integrator, current_reference, emf, v_max, v_min,
+                                     kp)
+    return (armature_rate(current, volts, emf, resistance, inductance),
+            ki * error + (volts - unsat) / tracking_time)
+
+
 class DCDrive(TractionDrive):
     """Fixed-field DC motor with its current regulator, as one state-space block.
 
@@ -89,6 +118,7 @@ class DCDrive(TractionDrive):
 
     state_names = ("armature_current", "current_integrator")
     output_names = ("torque", "armature_current", "armature_voltage", "current_reference")
+    kernel_kind = 0  # drives.compiled.DC
 
     def __init__(self, motor: DCMotorParameters | None = None,
                  params: DCDriveParameters | None = None):
@@ -99,29 +129,33 @@ class DCDrive(TractionDrive):
         m = self.motor.params
         self._kphi, self._imax = m.flux_constant, m.max_current
         self._kp, self._ki, self._tt = g.kp, g.ki, g.tracking_time
-
-    def _current_reference(self, torque_reference):
-        return np.minimum(np.maximum(torque_reference / self._kphi, -self._imax), self._imax)
+        self._kernel_c = self.kernel_constants()
 
     def current_reference(self, torque_reference):
         """Torque reference / k_phi, clipped to +-max_current [A] (a float for a float)."""
-        return float_if_scalar(self._current_reference(torque_reference))
+        return float_if_scalar(dc_hold(np.asarray(torque_reference, float), 0.0, 0.0,
+                                       self._kphi, self._imax)[0])
+
+    def kernel_constants(self) -> np.ndarray:
+        """(k_phi, max_current, kp, ki, Tt, R, L): the constants of ``dc_hold``/``dc_rates``
+        in the order ``drives.compiled`` passes them."""
+        m = self.motor.params
+        return np.array([self._kphi, self._imax, self._kp, self._ki, self._tt,
+                         m.armature_resistance, m.armature_inductance])
 
     def hold(self, u):
         """(current reference [A], back-EMF [V], V_dc, -V_dc [V]): the terms of ``u`` only."""
-        return self._current_reference(u[0]), self.motor.back_emf(u[1]), u[2], -u[2]
+        return dc_hold(u[0], u[1], u[2], self._kphi, self._imax)
 
     def _voltage(self, x, held):
         """(current error [A], unlimited and limited armature voltage [V])."""
-        error = held[0] - x[0]
-        unsat = self._kp * error + x[1] + held[1]
-        return error, unsat, np.minimum(np.maximum(unsat, held[3]), held[2])
+        return dc_voltage(x[0], x[1], held[0], held[1], held[2], held[3], self._kp)
 
     def held_derivatives(self, t: float, x, held) -> np.ndarray:
         """``derivatives`` with the input terms ``held = hold(u)`` computed beforehand."""
-        error, unsat, volts = self._voltage(x, held)
-        return np.array([self.motor.armature_rate(x[0], volts, held[1]),
-                         self._ki * error + (volts - unsat) / self._tt])
+        m = self.motor
+        return np.array(dc_rates(x[0], x[1], held[0], held[1], held[2], held[3], self._kp,
+                                 self._ki, self._tt, m._r, m._l))
 
     def derivatives(self, t: float, x, u) -> np.ndarray:
         """Time derivatives of (armature current [A/s], integrator [V/s]).

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drives._kernel import kernel
 from drives._parameters import Parameters, param
 
 
@@ -82,6 +83,18 @@ class DCMotorParameters(Parameters):
         return self.armature_inductance / self.armature_resistance
 
 
+@kernel
+def back_emf(motor_speed, flux_constant):
+    """k_phi omega [V]."""
+    return flux_constant * motor_speed
+
+
+@kernel
+def armature_rate(current, voltage, emf, resistance, inductance):
+    """dIa/dt = (Va - R Ia - E) / L [A/s]."""
+    return (voltage - resistance * current - emf) / inductance
+
+
 class DCMotor:
     """The armature circuit as a state-space block.
 
@@ -99,11 +112,11 @@ class DCMotor:
 
     def back_emf(self, motor_speed):
         """k_phi omega [V]; any array shape."""
-        return self._k * motor_speed
+        return back_emf(motor_speed, self._k)
 
     def armature_rate(self, current, voltage, back_emf):
         """dIa/dt = (Va - R Ia - E) / L [A/s]; broadcasts over arrays of any shape."""
-        return (voltage - self._r * current - back_emf) / self._l
+        return armature_rate(current, voltage, back_emf, self._r, self._l)
 
     def derivatives(self, t: float, x, u) -> np.ndarray:
         """dIa/dt [A/s] for armature voltage ``u[0]`` [V] and motor speed ``u[1]`` [rad/s].

@@ -42,10 +42,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drives._kernel import kernel
 from drives._parameters import Parameters, param
 from drives.base import float_if_scalar
 from drives.induction_motor import InductionMotorParameters, rated_point
-from drives.inverter import voltage_limit
+from drives.inverter import SQRT3, voltage_limit
 
 
 @dataclass(frozen=True)
@@ -92,6 +93,65 @@ def design_current_loops(motor: InductionMotorParameters, bandwidth: float) -> F
                     m.leakage_factor * m.stator_inductance / r_sigma)
 
 
+@kernel
+def flux_reference(motor_speed, fw_v, fw_a, fw_b, psi_max, flux_fraction):
+    """Rotor-flux reference [Wb]: the largest flux whose steady voltage fits, capped at
+    ``psi_max`` (field weakening; constants of ``FieldOrientedController``)."""
+    speed = np.maximum(np.abs(motor_speed), 1e-9)
+    v2 = (fw_v / speed) ** 2
+    b = (fw_b / speed) ** 2
+    # the largest flux that fits the voltage; v2 / (2 a) (breakdown flux) if none fits
+    fitting = np.sqrt((v2 + np.sqrt(np.maximum(v2 * v2 - 4 * fw_a * b, 0.0))) / (2 * fw_a))
+    return flux_fraction * np.minimum(psi_max, fitting)
+
+
+@kernel
+def current_references(torque_reference, motor_speed, fw_v, fw_a, fw_b, psi_max,
+                       flux_fraction, lm, kt, imax2):
+    """(i_d* [A], i_q* [A], psi* [Wb]): flux current from the flux reference, torque current
+    clipped to the current circle."""
+    psi = flux_reference(motor_speed, fw_v, fw_a, fw_b, psi_max, flux_fraction)
+    i_d = psi / lm
+    i_q_max = np.sqrt(np.maximum(imax2 - i_d * i_d, 0.0))
+    i_q = np.minimum(np.maximum(torque_reference / (kt * psi), -i_q_max), i_q_max)
+    return i_d, i_q, psi
+
+
+@kernel
+def input_terms(torque_reference, motor_speed, dc_link_voltage, fw_v, fw_a, fw_b, psi_max,
+                flux_fraction, lm, kt, imax2, pole_pairs, ar, kpsi_d, kpsi_q):
+    """The terms of the inputs only: (i_d*, i_q*, psi*, w_r, slip gain (Rr/Lr)/i_d*, d and q
+    flux feed-forward, voltage limit, -limit, limit^2, V_dc)."""
+    i_d, i_q, psi = current_references(torque_reference, motor_speed, fw_v, fw_a, fw_b,
+                                       psi_max, flux_fraction, lm, kt, imax2)
+    w_r = pole_pairs * motor_speed
+    limit = dc_link_voltage / SQRT3
+    return (i_d, i_q, psi, w_r, ar / i_d, kpsi_d * psi, w_r * kpsi_q * psi, limit,
+            -1.0 * limit, limit * limit, dc_link_voltage)
+
+
+@kernel
+def control(x_d, x_q, i_d, i_q, i_d_ref, i_q_ref, w_r, slip_gain, ff_d, ff_q, limit, neg_limit,
+            limit2, kp, sls):
+    """((e_d, e_q), (u_d, u_q) unlimited, (v_d, v_q) limited [V], w_e [rad/s]): PI plus
+    decoupling and flux feed-forward, d axis first into the voltage circle."""
+    w_e = w_r + slip_gain * i_q
+    w_sls = w_e * sls
+    e_d, e_q = i_d_ref - i_d, i_q_ref - i_q
+    ud = kp * e_d + x_d - w_sls * i_q - ff_d
+    uq = kp * e_q + x_q + w_sls * i_d + ff_q
+    vd = np.minimum(np.maximum(ud, neg_limit), limit)
+    vq_max = np.sqrt(np.maximum(limit2 - vd * vd, 0.0))
+    vq = np.minimum(np.maximum(uq, -vq_max), vq_max)
+    return (e_d, e_q), (ud, uq), (vd, vq), w_e
+
+
+@kernel
+def integrator_rates(e_d, e_q, ud, uq, vd, vq, ki, tracking_time):
+    """d/dt of the two integrators [V/s]: ki e + (v - u)/Tt (back-calculation)."""
+    return ki * e_d + (vd - ud) / tracking_time, ki * e_q + (vq - uq) / tracking_time
+
+
 class FieldOrientedController:
     """Indirect rotor-flux-oriented controller as a state-space block.
 
@@ -127,22 +187,17 @@ class FieldOrientedController:
         self._fw_a = (m.stator_inductance / m.magnetizing_inductance) ** 2
         self._fw_b = self._sls * m.rated_power / m.torque_constant
         self._psi_max = self.rated_flux
+        #: the constants of ``input_terms`` in its order
+        self.input_constants = (self._fw_v, self._fw_a, self._fw_b, self._psi_max,
+                                p.flux_fraction, self._lm, self._kt, self._imax2, float(self._pp),
+                                self._ar, self._kpsi_d, self._kpsi_q)
 
     def _flux_reference(self, motor_speed):
-        speed = np.maximum(np.abs(motor_speed), 1e-9)
-        v2 = (self._fw_v / speed) ** 2
-        a = self._fw_a
-        b = (self._fw_b / speed) ** 2
-        # the largest flux that fits the voltage; v2 / (2 a) (breakdown flux) if none fits
-        fitting = np.sqrt((v2 + np.sqrt(np.maximum(v2 * v2 - 4 * a * b, 0.0))) / (2 * a))
-        return self.params.flux_fraction * np.minimum(self._psi_max, fitting)
+        return flux_reference(np.asarray(motor_speed, float), *self.input_constants[:5])
 
     def _current_references(self, torque_reference, motor_speed):
-        psi = self._flux_reference(motor_speed)
-        i_d = psi / self._lm
-        i_q_max = np.sqrt(np.maximum(self._imax2 - i_d * i_d, 0.0))
-        i_q = np.minimum(np.maximum(torque_reference / (self._kt * psi), -i_q_max), i_q_max)
-        return i_d, i_q, psi
+        return current_references(np.asarray(torque_reference, float),
+                                  np.asarray(motor_speed, float), *self.input_constants[:8])
 
     def flux_reference(self, motor_speed):
         """Rotor-flux reference [Wb] at ``motor_speed`` [rad/s] (field weakening, see module).
@@ -161,33 +216,20 @@ class FieldOrientedController:
         """The terms of the inputs only, computed once while they are held: (i_d*, i_q*, psi*,
         w_r, slip gain (Rr/Lr)/i_d*, d and q flux feed-forward, voltage limit, -limit,
         limit^2, V_dc)."""
-        i_d, i_q, psi = self._current_references(torque_reference, motor_speed)
-        w_r = self._pp * motor_speed
-        limit = voltage_limit(dc_link_voltage)
-        return (i_d, i_q, psi, w_r, self._ar / i_d, self._kpsi_d * psi, w_r * self._kpsi_q * psi,
-                limit, -limit, limit * limit, dc_link_voltage)
+        return input_terms(torque_reference, motor_speed, dc_link_voltage, *self.input_constants)
 
     def control(self, x_d, x_q, i_d, i_q, held):
         """((e_d, e_q), (u_d, u_q) unlimited, (v_d, v_q) limited [V], w_e [rad/s]) from the
         integrators ``x_d, x_q`` [V], the measured currents [A] and ``held = input_terms(...)``;
         broadcasts."""
         i_d_ref, i_q_ref, _, w_r, slip_gain, ff_d, ff_q, limit, neg_limit, limit2, _ = held
-        w_e = w_r + slip_gain * i_q
-        w_sls = w_e * self._sls
-        e_d, e_q = i_d_ref - i_d, i_q_ref - i_q
-        kp = self._kp
-        ud = kp * e_d + x_d - w_sls * i_q - ff_d
-        uq = kp * e_q + x_q + w_sls * i_d + ff_q
-        vd = np.minimum(np.maximum(ud, neg_limit), limit)
-        vq_max = np.sqrt(np.maximum(limit2 - vd * vd, 0.0))
-        vq = np.minimum(np.maximum(uq, -vq_max), vq_max)
-        return (e_d, e_q), (ud, uq), (vd, vq), w_e
+        return control(x_d, x_q, i_d, i_q, i_d_ref, i_q_ref, w_r, slip_gain, ff_d, ff_q, limit,
+                       neg_limit, limit2, self._kp, self._sls)
 
     def integrator_rates(self, control) -> tuple:
         """d/dt of the two integrators [V/s]: ki e + (v - u)/Tt (back-calculation)."""
         (e_d, e_q), (ud, uq), (vd, vq), _ = control
-        ki, tt = self._ki, self._tt
-        return ki * e_d + (vd - ud) / tt, ki * e_q + (vq - uq) / tt
+        return integrator_rates(e_d, e_q, ud, uq, vd, vq, self._ki, self._tt)
 
     def _control(self, x, u):
         return self.control(x[0], x[1], u[2], u[3], self.input_terms(u[0], u[1], u[4]))

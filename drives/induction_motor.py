@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from drives._kernel import kernel
 from drives._parameters import Parameters, param
 
 ILLUSTRATIVE = "illustrative: "
@@ -230,6 +231,25 @@ def rated_point(p: InductionMotorParameters) -> RatedPoint:
                       breakdown_torque=t_bd, breakdown_slip=s_bd)
 
 
+@kernel
+def motor_rates(isd, isq, prd, prq, vd, vq, wr, wk, sls, kemf, kflux, rsig, ar, br):
+    """d/dt of (i_sd, i_sq [A/s], psi_rd, psi_rq [Wb/s]) in a frame turning at ``wk``, rotor at
+    electrical speed ``wr``; constants sigma Ls, Lm/Lr, Lm Rr/Lr^2, Rs + Rr Lm^2/Lr^2, Rr/Lr,
+    Rr Lm/Lr (``InductionMotor``)."""
+    did = (vd - rsig * isd + wk * sls * isq + kflux * prd + wr * kemf * prq) / sls
+    diq = (vq - rsig * isq - wk * sls * isd + kflux * prq - wr * kemf * prd) / sls
+    slip = wk - wr
+    dpd = -ar * prd + br * isd + slip * prq
+    dpq = -ar * prq + br * isq - slip * prd
+    return did, diq, dpd, dpq
+
+
+@kernel
+def motor_torque(isd, isq, prd, prq, torque_constant):
+    """Air-gap torque 3/2 p (Lm/Lr) (psi_rd i_sq - psi_rq i_sd) [N m]."""
+    return torque_constant * (prd * isq - prq * isd)
+
+
 class InductionMotor:
     """The dq model as a state-space block.
 
@@ -260,18 +280,15 @@ class InductionMotor:
         self._ar = p.rotor_resistance / lr
         self._br = p.rotor_resistance * lm / lr
         self._kt = p.torque_constant
+        #: the constants of ``motor_rates`` in its order
+        self.kernel_constants = (self._sls, self._kemf, self._kflux, self._rsig, self._ar,
+                                 self._br)
 
     def rates(self, isd, isq, prd, prq, vd, vq, wr, wk):
         """d/dt of (i_sd, i_sq [A/s], psi_rd, psi_rq [Wb/s]) as a tuple, for the states, the
         voltages, the electrical rotor speed ``wr`` = p w_m and the frame speed ``wk``; any
         broadcastable shapes."""
-        sls, ke, kf, rs = self._sls, self._kemf, self._kflux, self._rsig
-        did = (vd - rs * isd + wk * sls * isq + kf * prd + wr * ke * prq) / sls
-        diq = (vq - rs * isq - wk * sls * isd + kf * prq - wr * ke * prd) / sls
-        slip = wk - wr
-        dpd = -self._ar * prd + self._br * isd + slip * prq
-        dpq = -self._ar * prq + self._br * isq - slip * prd
-        return did, diq, dpd, dpq
+        return motor_rates(isd, isq, prd, prq, vd, vq, wr, wk, *self.kernel_constants)
 
     def derivatives(self, t: float, x, u) -> np.ndarray:
         """d/dt of (i_sd, i_sq [A/s], psi_rd, psi_rq [Wb/s]).
@@ -284,7 +301,7 @@ class InductionMotor:
     def torque(self, x):
         """Air-gap torque 3/2 p (Lm/Lr) (psi_rd i_sq - psi_rq i_sd) [N m] (shape (n,) for
         x of shape (4, n))."""
-        return self._kt * (x[2] * x[1] - x[3] * x[0])
+        return motor_torque(x[0], x[1], x[2], x[3], self._kt)
 
     def outputs(self, t: float, x, u) -> np.ndarray:
         """(torque [N m],)."""

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drives._kernel import kernel
 from drives._parameters import Parameters, param
 
 FIDELITIES = ("averaged", "switching")
@@ -59,20 +60,53 @@ def voltage_limit(dc_link_voltage: float) -> float:
     return dc_link_voltage / SQRT3
 
 
+@kernel
 def carrier(t: float, frequency: float) -> float:
     """Symmetric triangle carrier in [-1, 1]: -1 at t = 0, +1 at half period."""
     phase = (t * frequency) % 1.0
     return 4.0 * phase - 1.0 if phase < 0.5 else 3.0 - 4.0 * phase
 
 
+@kernel
 def clarke(a: float, b: float, c: float) -> tuple[float, float]:
     """Amplitude-invariant Clarke transform abc -> alpha-beta."""
     return (2.0 * a - b - c) / 3.0, (b - c) / SQRT3
 
 
+@kernel
 def inverse_clarke(alpha: float, beta: float) -> tuple[float, float, float]:
     """alpha-beta -> abc (no zero sequence)."""
     return alpha, -0.5 * alpha + 0.5 * SQRT3 * beta, -0.5 * alpha - 0.5 * SQRT3 * beta
+
+
+@kernel
+def leg_voltages(t, v_alpha, v_beta, dc_link_voltage, switching_frequency):
+    """Switched leg voltages to the DC-link midpoint, each +-V_dc/2 [V]: min-max zero-sequence
+    injection (SVPWM-equivalent) compared with the triangle carrier (natural sampling)."""
+    ra, rb, rc = inverse_clarke(v_alpha, v_beta)
+    offset = -0.5 * (np.maximum(np.maximum(ra, rb), rc) + np.minimum(np.minimum(ra, rb), rc))
+    c = carrier(t, switching_frequency)
+    half = 0.5 * dc_link_voltage
+    # +half where the offset reference is above the carrier, -half elsewhere
+    return (np.where((ra + offset) / half > c, half, -half),
+            np.where((rb + offset) / half > c, half, -half),
+            np.where((rc + offset) / half > c, half, -half))
+
+
+@kernel
+def switched_voltage(t, v_alpha, v_beta, dc_link_voltage, switching_frequency):
+    """(v_alpha, v_beta) [V] of the switched legs."""
+    a, b, c = leg_voltages(t, v_alpha, v_beta, dc_link_voltage, switching_frequency)
+    return clarke(a, b, c)
+
+
+@kernel
+def limited_voltage(v_alpha, v_beta, limit):
+    """(v_alpha, v_beta) [V] scaled into the circle of radius ``limit``, direction kept."""
+    magnitude = np.hypot(v_alpha, v_beta)
+    # 1 inside the circle (limit / magnitude >= 1 there), limit / magnitude outside
+    scale = np.minimum(1.0, limit / np.maximum(magnitude, 1e-300))
+    return v_alpha * scale, v_beta * scale
 
 
 class Inverter:
@@ -101,26 +135,20 @@ class Inverter:
 
         Floats for floats; arrays of the references' shape for arrays (``t`` is a float).
         """
-        refs = inverse_clarke(v_alpha, v_beta)
-        offset = -0.5 * (np.maximum(np.maximum(refs[0], refs[1]), refs[2])
-                         + np.minimum(np.minimum(refs[0], refs[1]), refs[2]))
-        c = carrier(t, self.params.switching_frequency)
-        half = 0.5 * dc_link_voltage
-        # +half where the offset reference is above the carrier, -half elsewhere
-        return tuple(half * (2.0 * ((r + offset) / half > c) - 1.0) for r in refs)
+        legs = leg_voltages(float(t), v_alpha, v_beta, dc_link_voltage,
+                            self.params.switching_frequency)
+        return tuple(float(v) for v in legs) if np.ndim(legs[0]) == 0 else legs
 
     def switched(self, t: float, v_alpha, v_beta, dc_link_voltage) -> tuple:
         """(v_alpha, v_beta) [V] of the switched legs (``"switching"``); broadcasts."""
-        return clarke(*self.leg_voltages(t, v_alpha, v_beta, dc_link_voltage))
+        return switched_voltage(float(t), v_alpha, v_beta, dc_link_voltage,
+                                self.params.switching_frequency)
 
     @staticmethod
     def limited(v_alpha, v_beta, limit) -> tuple:
         """(v_alpha, v_beta) [V] scaled into the circle of radius ``limit``, direction kept
         (``"averaged"``); broadcasts."""
-        magnitude = np.hypot(v_alpha, v_beta)
-        # 1 inside the circle (limit / magnitude >= 1 there), limit / magnitude outside
-        scale = np.minimum(1.0, limit / np.maximum(magnitude, 1e-300))
-        return v_alpha * scale, v_beta * scale
+        return limited_voltage(v_alpha, v_beta, limit)
 
     def output_voltage(self, t: float, v_alpha, v_beta, dc_link_voltage) -> np.ndarray:
         """The alpha-beta phase voltage [V] applied to the motor for the reference (v_alpha, v_beta).

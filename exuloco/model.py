@@ -296,6 +296,7 @@ class LocomotiveModel:
     _friction: Callable | None = field(default=None, repr=False)
     _torque_const: np.ndarray | None = field(default=None, repr=False)
     _torque_func: Callable | None = field(default=None, repr=False)
+    _state_c: tuple | None = field(default=None, repr=False)  # constants of the state formula
 
     @property
     def n_coordinates(self) -> int:
@@ -309,16 +310,21 @@ class LocomotiveModel:
         """
         q = q.tolist() if hasattr(q, "tolist") else q
         v = v.tolist() if hasattr(v, "tolist") else v
-        p, lay = self.params, self.layout
-        R, e, axle_x = p.wheel_radius, lay.wheel_centre_below_bogie, lay.axle_x
-        N0, kc, dc = self.initial["contact_preload"], p.contact_stiffness, p.rail_damping
+        if self._state_c is None:
+            p, lay = self.params, self.layout
+            self._state_c = (p.wheel_radius, lay.wheel_centre_below_bogie, tuple(lay.axle_x),
+                             self.initial["contact_preload"], p.contact_stiffness,
+                             p.rail_damping)
+        R, e, (x1, x2, x3, x4, x5, x6), N0, kc, dc = self._state_c
         speed = v[0]
         vs = abs(speed) if abs(speed) > self.min_speed else self.min_speed
         omega = [-w for w in v[15:21]]
-        vx = (v[3] + e * v[5], v[6] + e * v[8])
-        creep = [(R * omega[i] - vx[i // 3]) / vs for i in range(N_AXLES)]
-        normal = [max(0.0, N0 - kc * q[9 + i] - dc * v[9 + i]) for i in range(N_AXLES)]
-        pos = [axle_x[i] + q[3 + 3 * (i // 3)] for i in range(N_AXLES)]
+        vx1, vx2 = v[3] + e * v[5], v[6] + e * v[8]
+        creep = [(R * omega[0] - vx1) / vs, (R * omega[1] - vx1) / vs, (R * omega[2] - vx1) / vs,
+                 (R * omega[3] - vx2) / vs, (R * omega[4] - vx2) / vs, (R * omega[5] - vx2) / vs]
+        normal = [max(0.0, N0 - kc * z - dc * zd) for z, zd in zip(q[9:15], v[9:15])]
+        b1, b2 = q[3], q[6]
+        pos = [x1 + b1, x2 + b1, x3 + b1, x4 + b2, x5 + b2, x6 + b2]
         return ModelState(t, float(speed), np.array(omega), np.array(creep), np.array(normal),
                           np.array(pos))
 
@@ -334,6 +340,16 @@ class LocomotiveModel:
 def _contact_force_uf(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
     """Contact spring-damper that never pulls; Exudyn applies -f to the wheelset coordinate."""
     return esym.min(stiffness * (displacement - offset) + damping * velocity, 0.0)
+
+
+def _add_variable_load(mbs, marker, value, keep):
+    """A LoadCoordinate whose value is the named symbolic ``value`` (set with ``SetValue``:
+    0.7 us a call against 2.8 us for ``SetLoadParameter``)."""
+    def load_uf(mbs, t, load):
+        return value + 0.0 * load
+    uf = CreateSymbolicUserFunction(mbs, load_uf, "loadUserFunction", itemTypeName="LoadCoordinate")
+    keep.append(uf)
+    return mbs.AddLoad(LoadCoordinate(markerNumber=marker, load=0.0, loadUserFunction=uf))
 
 
 def _make_creep_uf(var, Q_ref: float, C_ref: float):
@@ -507,7 +523,8 @@ def build_locomotive(params: LocomotiveParameters | None = None, friction="dry",
         objects["contact"].append(mbs.AddObject(ObjectConnectorCoordinateSpringDamper(
             **contact_args, springForceUserFunction=contact_uf)))
         cond = friction_of(0.0, np.asarray(lay.axle_x))[i]
-        var = {"Q": esym.Real(f"exuloco{mid}_Q{i}", Q_ref), "V": variables["V"]}
+        var = {"Q": esym.Real(f"exuloco{mid}_Q{i}", Q_ref), "V": variables["V"],
+               "T": esym.Real(f"exuloco{mid}_T{i}", 0.0)}
         for name in ("kA", "kS", "mu0", "A", "B"):
             var[name] = esym.Real(f"exuloco{mid}_{name}{i}", getattr(cond, name))
         variables[i] = var
@@ -522,11 +539,12 @@ def build_locomotive(params: LocomotiveParameters | None = None, friction="dry",
         keep.append(uf)
         objects["creep"].append(mbs.AddObject(ObjectConnectorCoordinateSpringDamperExt(
             markerNumbers=[mx, ms], factor0=-1.0, factor1=R, springForceUserFunction=uf)))
-        loads["motor"].append(mbs.AddLoad(LoadCoordinate(markerNumber=ms, load=0.0)))
+        loads["motor"].append(_add_variable_load(mbs, ms, var["T"], keep))
     markers["bogie_pitch"] = [mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n, coordinate=2))
                               for n in nodes["bogie"]]
-    loads["motor_reaction"] = [mbs.AddLoad(LoadCoordinate(markerNumber=mk, load=0.0))
-                               for mk in markers["bogie_pitch"]]
+    variables["reaction"] = [esym.Real(f"exuloco{mid}_reaction{k}", 0.0) for k in range(2)]
+    loads["motor_reaction"] = [_add_variable_load(mbs, mk, v, keep)
+                               for mk, v in zip(markers["bogie_pitch"], variables["reaction"])]
 
     # --- train: coupler spring at coupler height, load force on the load mass --------------
     m_loco = p.total_mass
@@ -587,7 +605,8 @@ def _install_prestep(model: LocomotiveModel) -> None:
     friction_of = model._friction
     friction_constant = getattr(friction_of, "constant", False)
     torque_func = model._torque_func
-    motor, reaction = model.loads["motor"], model.loads["motor_reaction"]
+    motor = [var[i]["T"] for i in range(N_AXLES)]
+    reaction = var["reaction"]
     last = {"friction": None, "torque": None}
     rng = range(N_AXLES)
     model._record = None  # type: ignore[attr-defined]
@@ -604,10 +623,11 @@ def _install_prestep(model: LocomotiveModel) -> None:
 
     def apply_torque(tq):
         last["torque"] = tq
-        for i in rng:
-            mbs.SetLoadParameter(motor[i], "load", -float(tq[i]))
-        mbs.SetLoadParameter(reaction[0], "load", float(tq[0] + tq[1] + tq[2]))
-        mbs.SetLoadParameter(reaction[1], "load", float(tq[3] + tq[4] + tq[5]))
+        t1, t2, t3, t4, t5, t6 = tq.tolist() if hasattr(tq, "tolist") else tq
+        for var, value in zip(motor, (t1, t2, t3, t4, t5, t6)):
+            var.SetValue(-value)
+        reaction[0].SetValue(t1 + t2 + t3)
+        reaction[1].SetValue(t4 + t5 + t6)
 
     def prestep(mbs_, t):
         q = sd.GetODE2Coordinates().tolist()
@@ -625,7 +645,7 @@ def _install_prestep(model: LocomotiveModel) -> None:
                                            axle_x[3] + x2, axle_x[4] + x2, axle_x[5] + x2]))
         if torque_func is not None:
             tq = np.asarray(torque_func(t, model.state_from_coordinates(t, q, v)), float)
-            if tq.shape != (N_AXLES,) or not np.all(np.isfinite(tq)):
+            if tq.shape != (N_AXLES,) or not math.isfinite(float(tq.sum())):
                 raise ModelDivergence(f"torque hook returned {tq!r} at t = {t:.6g} s")
             apply_torque(tq)
         rec = model._record

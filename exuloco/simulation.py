@@ -111,9 +111,8 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
         if t <= chain.t + 1e-12:  # the start, or a repeated call within a step
             return chain.torque
         try:
-            creeps = state.creep.tolist()
-            if not all(abs(c) <= max_creep for c in creeps):  # NaN fails the comparison too
-                axle = next(i for i, c in enumerate(creeps) if not abs(c) <= max_creep)
+            if not float(np.max(np.abs(state.creep))) <= max_creep:  # NaN fails it too
+                axle = next(i for i, c in enumerate(state.creep) if not abs(c) <= max_creep)
                 raise SimulationDiverged(
                     f"creep on axle {axle + 1} = {float(state.creep[axle]):.4g} (limit {max_creep}) at "
                     f"t = {chain.t:.6g} s: the run diverged")

@@ -35,6 +35,7 @@ import numpy as np
 
 from drives import (TRACTIVE_EFFORT_RATE, ACDrive, CreepController, CreepControllerParameters,
                     DCDrive, EnvelopeParameters, RampLimiter, creep, motor_torque)
+from drives import compiled
 from drives.stepping import check_finite, euler_step, exponential_step, rk4_step
 from exuloco._fields import lookup
 from exuloco.parameters import LocomotiveParameters
@@ -43,13 +44,15 @@ DRIVES = {"dc": DCDrive, "ac": ACDrive}
 #: Drive sub-step [s] and integrator by drive kind and fidelity (measured in drives/stepping.py:
 #: worst torque error against a 1-5 us reference with held inputs, 1 ms steps):
 #: DC, RK4 one step per ms: 8.5e-5 % of a torque step (fastest pole -126 1/s);
-#: AC averaged, exponential Euler one step per ms: 4e-8 % (the decoupled current loops are
-#: linear), 3.4 % only in the one step that leaves a voltage limit, decaying in 1.6 ms;
+#: AC averaged, RK4 at 0.25 ms: 2e-4 % of a torque step, 7e-3 % in the step that leaves a
+#: voltage limit (exponential Euler, exact where the loops are linear, has 3.4 % there);
 #: AC switching, forward Euler at 5 us: the PWM edges make any fixed step first order, and
 #: Euler at 5 us matches RK4 at 10 us (worst step-mean torque 1.4 % against 1.2 %, six axles
 #: at 60-130 rad/s, 0.5 us reference) at half the cost.
-SUBSTEP_TIME = {("dc", "averaged"): 1e-3, ("ac", "averaged"): 1e-3, ("ac", "switching"): 5e-6}
-INTEGRATOR = {("dc", "averaged"): "rk4", ("ac", "averaged"): "exponential",
+#: RK4 and Euler run compiled (``drives.compiled``: the same formulas, numba loops), which
+#: makes the sub-steps cheap: six AC drives over 1 ms in RK4 x 4 cost about 30 us.
+SUBSTEP_TIME = {("dc", "averaged"): 1e-3, ("ac", "averaged"): 2.5e-4, ("ac", "switching"): 5e-6}
+INTEGRATOR = {("dc", "averaged"): "rk4", ("ac", "averaged"): "rk4",
               ("ac", "switching"): "euler"}
 STEPPERS = {"rk4": rk4_step, "exponential": exponential_step, "euler": euler_step}
 SLIP_CONTROL = ("axle", "common")
@@ -114,6 +117,8 @@ class TractionChain:
             raise ValueError(f"substep = {self.substep!r} s must be > 0")
         self.integrator = integrator or INTEGRATOR[(self.kind, fidelity)]
         self._step = lookup(STEPPERS, self.integrator, "drive integrator", "integrators")
+        # the compiled batch stepper where the drive has kernels (same results to round-off)
+        self._compiled = (self.integrator in compiled.METHODS) and compiled.supports(self.drive)
         if self.integrator == "exponential" and not getattr(self.drive, "autonomous", True):
             raise ValueError("integrator = 'exponential' needs an autonomous drive; the switching "
                              "inverter's carrier makes it time-dependent: use 'rk4'")
@@ -122,7 +127,12 @@ class TractionChain:
                                 / p.gear_ratio)
         self.vdc = self.drive.nominal_dc_link_voltage
         self._gear = p.gear_ratio
-        self._vdc_row = np.full(self.axles, self.vdc)  # the held DC link, once
+        # the held inputs (torque command, motor speed, DC link), filled in place each step
+        self._u = np.empty((3, self.axles))
+        self._u[2] = self.vdc
+        self._radius = p.wheel_radius
+        self._floor = self.controller_params.speed_floor
+        self._period = self.controller_params.sample_period
 
     # ------------------------------------------------------------------------------------
     def start(self, speed: float, angular_speed) -> np.ndarray:
@@ -172,14 +182,19 @@ class TractionChain:
         if h <= 0:
             return self.torque
         omega = np.asarray(angular_speed, float)
-        floor = self.controller_params.speed_floor
         while self._next_sample <= self.t + 1e-12:
-            self.sample(self.t, speed, creep(omega, self.params.wheel_radius, speed, floor))
-            self._next_sample += self.controller_params.sample_period
+            self.sample(self.t, speed, creep(omega, self._radius, speed, self._floor))
+            self._next_sample += self._period
         n = max(1, math.ceil(h / self.substep - 1e-9))
-        u = np.vstack([self.command, self._gear * omega, self._vdc_row])
-        x, mean_torque = self._step(self.drive, self.t, self.x, u, h, n, average_torque=True)
-        check_finite(self.drive, t_end, x)
+        u = self._u
+        u[0] = self.command
+        np.multiply(omega, self._gear, out=u[1])
+        if self._compiled:
+            x, mean_torque = compiled.step(self.drive, self.t, self.x, u, h, n, self.integrator)
+        else:
+            x, mean_torque = self._step(self.drive, self.t, self.x, u, h, n, average_torque=True)
+        if not math.isfinite(float(x.sum())):  # a NaN or inf anywhere; then name it
+            check_finite(self.drive, t_end, x)
         self.x, self.t = x, t_end
         self.torque = self._gear * mean_torque
         return self.torque
