@@ -3,7 +3,8 @@
 Run: ``.venv/bin/python benchmarks/step_convergence.py [--steps-ms 4 2 1 0.5] [--drives dc ac]
 [--scenarios dry-wet-dry-polach ...]``.
 
-For every scenario and drive it runs the full scenario at each mechanical step h and prints,
+For every scenario and drive it runs the full scenario at each mechanical step h (series
+stored every step, the default) and prints,
 for each pair (h, h/2), the largest relative change over phases and axles of the phase means
 the study reports (creep, tangential force, wear index) and of the wear-index standard
 deviation (the vibration content, relative to the mean wear index: in a steady phase it is
@@ -55,9 +56,8 @@ def main(argv=None) -> None:
             runs = {}
             for h in args.steps_ms:
                 t0 = time.perf_counter()
-                out_step = max(2e-3, h * 1e-3)
-                runs[h] = (simulate(scenario(name), drive=drive, step=h * 1e-3,
-                                    output_step=out_step), time.perf_counter() - t0)
+                runs[h] = (simulate(scenario(name), drive=drive, step=h * 1e-3),
+                           time.perf_counter() - t0)
             for h in args.steps_ms:
                 if h / 2 in runs:
                     change = worst_change(runs[h][0], runs[h / 2][0])

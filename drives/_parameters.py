@@ -1,6 +1,7 @@
-"""Sourced, unit-carrying, range-checked dataclass fields for the drive parameter sets.
+"""Sourced, unit-carrying, range-checked dataclass fields: the one field helper of the project.
 
-A compact equivalent of ``exuloco._fields`` (``drives`` must not import ``exuloco``).
+``drives`` must not import ``exuloco``, so the helper lives here and ``exuloco._fields``
+re-exports it (with exuloco's default range convention, ``(low, high]``).
 
 Example
 -------
@@ -24,34 +25,71 @@ from typing import Any
 
 
 def param(default: Any, unit: str, source: str, low: float | None = None,
-          high: float | None = None, closed: bool = False) -> Any:
-    """A dataclass field with unit, source and allowed range (open ``(low, high)`` unless closed)."""
+          high: float | None = None, closed: bool = False, *, low_open: bool | None = None,
+          high_open: bool | None = None) -> Any:
+    """A dataclass field with unit, source and allowed range.
+
+    The range is open, ``(low, high)``, unless ``closed`` (``[low, high]``); ``low_open`` and
+    ``high_open`` set either end on its own. ``None`` for a bound means unbounded.
+    """
     return dataclasses.field(default=default, metadata={
-        "unit": unit, "source": source, "low": low, "high": high, "closed": closed})
+        "unit": unit, "source": source, "low": low, "high": high,
+        "low_open": (not closed) if low_open is None else low_open,
+        "high_open": (not closed) if high_open is None else high_open})
+
+
+def range_text(meta: dict) -> str:
+    """The allowed range of a field as text, e.g. ``(0.0, inf)`` or ``[0, 1]``."""
+    low, high = meta["low"], meta["high"]
+    left = "(" if meta["low_open"] else "["
+    right = ")" if meta["high_open"] else "]"
+    return f"{left}{'-inf' if low is None else low}, {'inf' if high is None else high}{right}"
+
+
+def validate_fields(obj: Any) -> None:
+    """Raise ValueError naming the first field outside its declared range (NaN never passes);
+    TypeError for a field that is not a number."""
+    for f in dataclasses.fields(obj):
+        meta = f.metadata
+        if "unit" not in meta:
+            continue
+        value = getattr(obj, f.name)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise TypeError(f"{type(obj).__name__}.{f.name} must be a number, got {value!r}")
+        low, high = meta["low"], meta["high"]
+        bad = math.isnan(value)
+        if low is not None:
+            bad |= value <= low if meta["low_open"] else value < low
+        if high is not None:
+            bad |= value >= high if meta["high_open"] else value > high
+        if bad:
+            raise ValueError(f"{type(obj).__name__}.{f.name} = {value!r} {meta['unit']} is "
+                             f"outside the allowed range {range_text(meta)}")
+
+
+def describe_fields(obj: Any) -> list[dict]:
+    """One row per field: name, value, unit and source (for reports and provenance tables)."""
+    return [{"name": f.name, "value": getattr(obj, f.name), "unit": f.metadata["unit"],
+             "source": f.metadata["source"]}
+            for f in dataclasses.fields(obj) if "unit" in f.metadata]
+
+
+def checked_replace(obj: Any, **changes) -> Any:
+    """``dataclasses.replace`` that names an unknown field and suggests the closest ones."""
+    names = [f.name for f in dataclasses.fields(obj)]
+    for key in changes:
+        if key not in names:
+            close = difflib.get_close_matches(key, names, n=3)
+            raise TypeError(f"{type(obj).__name__} has no field {key!r}"
+                            + (f"; did you mean {', '.join(close)}?" if close else ""))
+    return dataclasses.replace(obj, **changes)
 
 
 class Parameters:
     """Mixin for frozen parameter dataclasses: validation, ``replace`` and ``describe``."""
 
     def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            meta = f.metadata
-            if "unit" not in meta:
-                continue
-            value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise TypeError(f"{type(self).__name__}.{f.name} must be a number, got {value!r}")
-            low, high, closed = meta["low"], meta["high"], meta["closed"]
-            bad = math.isnan(value)
-            if low is not None:
-                bad |= value < low if closed else value <= low
-            if high is not None:
-                bad |= value > high if closed else value >= high
-            if bad:
-                left, right = ("[", "]") if closed else ("(", ")")
-                text = f"{left}{'-inf' if low is None else low}, {'inf' if high is None else high}{right}"
-                raise ValueError(f"{type(self).__name__}.{f.name} = {value!r} {meta['unit']} "
-                                 f"is outside the allowed range {text}")
+        validate_fields(self)
         self._check()
 
     def _check(self) -> None:
@@ -59,16 +97,8 @@ class Parameters:
 
     def replace(self, **changes: Any):
         """A validated copy with some fields changed; unknown names raise TypeError."""
-        names = [f.name for f in dataclasses.fields(self)]
-        for key in changes:
-            if key not in names:
-                close = difflib.get_close_matches(key, names, n=3)
-                raise TypeError(f"{type(self).__name__} has no field {key!r}"
-                                + (f"; did you mean {', '.join(close)}?" if close else ""))
-        return dataclasses.replace(self, **changes)
+        return checked_replace(self, **changes)
 
     def describe(self) -> list[dict]:
         """One row per field: name, value, unit and source."""
-        return [{"name": f.name, "value": getattr(self, f.name), "unit": f.metadata["unit"],
-                 "source": f.metadata["source"]}
-                for f in dataclasses.fields(self) if "unit" in f.metadata]
+        return describe_fields(self)

@@ -5,6 +5,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from exuloco.defaults import DEFAULT_STEP
+
 
 def _contact_curves(args) -> int:
     from contact import CONDITIONS
@@ -135,7 +137,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="preset name (dry-wet, dry-wet-dry, ...-polach, ...-track)")
     sim.add_argument("--fidelity", choices=("averaged", "switching"), default="averaged")
     sim.add_argument("--params", default="gt46ace", help="parameter set name")
-    sim.add_argument("--step-ms", type=float, default=1.0, help="mechanical step [ms]")
+    sim.add_argument("--step-ms", type=float, default=DEFAULT_STEP * 1e3,
+                     help="mechanical step [ms] (default %(default)s)")
     sim.add_argument("--slip-control", choices=("axle", "common"), default="axle",
                      help="creep cut per axle, or the worst axle's cut for all (one generator)")
     sim.add_argument("--duration", type=float, help="simulate only the first S seconds")
@@ -161,7 +164,8 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--params", default="gt46ace", help="base parameter set name")
     sw.add_argument("--duration", type=float, help="cut the scenario at S seconds (phases "
                     "clipped, later ones dropped)")
-    sw.add_argument("--step-ms", type=float, default=1.0, help="mechanical step [ms]")
+    sw.add_argument("--step-ms", type=float, default=DEFAULT_STEP * 1e3,
+                    help="mechanical step [ms] (default %(default)s)")
     sw.add_argument("--out", type=Path, required=True,
                     help="sweep.csv, sweep.parquet, cases/<id>/ (finished cases are reused)")
     sw.add_argument("--scheduler", metavar="ADDR", help="Dask scheduler tcp://HOST:PORT "

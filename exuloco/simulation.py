@@ -30,6 +30,7 @@ from typing import Callable
 import numpy as np
 
 from drives import CreepControllerParameters
+from exuloco.defaults import DEFAULT_STEP
 from exuloco.parameters import LocomotiveParameters, parameter_set
 from exuloco.results import CONDITION_NAMES, Results, add_wear
 from exuloco.scenario import Scenario, TimeSchedule, scenario as _preset
@@ -51,8 +52,8 @@ def _check_step(name: str, value: float, low: float, high: float) -> float:
 
 
 def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotiveParameters | str |
-             None = None, fidelity: str = "averaged", *, step: float = 1e-3,
-             output_step: float = 2e-3, controller: CreepControllerParameters | None = None,
+             None = None, fidelity: str = "averaged", *, step: float = DEFAULT_STEP,
+             output_step: float | None = None, controller: CreepControllerParameters | None = None,
              creep_control: bool = True, substep: float | None = None,
              integrator: str | None = None, slip_control: str = "axle", max_creep: float = 0.5,
              progress: Callable[[float, float], None] | None = None
@@ -65,8 +66,11 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
     drive : "dc" | "ac"
     params : LocomotiveParameters or a parameter-set name (default "gt46ace")
     fidelity : "averaged" | "switching" (the AC inverter; DC has only "averaged")
-    step : mechanical step h [s], 1e-4 ... 5e-3 (controller sampled every 1 ms or every step)
-    output_step : spacing of the stored series [s], a multiple of ``step``
+    step : mechanical step h [s], 1e-4 ... 5e-3 (default ``DEFAULT_STEP`` = 2 ms; the creep
+        controller samples every 1 ms, from the state held over the step)
+    output_step : spacing of the stored series [s], a multiple of ``step`` (default: ``step``;
+        the phase statistics use the stored series, and decimating a sharp transient such as
+        the wet-to-dry wear spike moves its standard deviation by up to 1.5 % of the mean)
     controller : creep-controller settings (threshold 4 %, gains)
     creep_control : False disables the creep controller (torque = envelope request)
     substep : sub-step of the drives [s] (default per drive, ``traction.SUBSTEP_TIME``)
@@ -94,7 +98,8 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
         raise TypeError(f"scenario must be a Scenario or a preset name, got {type(sc).__name__}")
     p = parameter_set(params) if isinstance(params, str) else (params or LocomotiveParameters())
     step = _check_step("step", step, 1e-4, 5e-3)
-    output_step = _check_step("output_step", output_step, step, 1.0)
+    output_step = _check_step("output_step", step if output_step is None else output_step,
+                              step, 1.0)
     every = round(output_step / step)
     if abs(every * step - output_step) > 1e-9 * output_step:
         raise ValueError(f"output_step = {output_step} s must be a multiple of step = {step} s")

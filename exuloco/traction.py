@@ -6,12 +6,13 @@ the state at the start of the step and returns the wheel torque of every axle fo
 
 1. every ``sample_period`` (1 ms, the controller's) the envelope request is read at the
    vehicle speed, rate-limited, and each axle's ``CreepController`` turns it into a motor
-   torque command from that axle's creep (zero-order hold until the next sample);
-2. the drives (one identical drive per axle, vectorised over axles) are integrated over h with
-   ``drives.stepping`` (RK4, exponential Euler or forward Euler, ``INTEGRATOR``), the motor
-   speed held at
-   gear_ratio x wheel angular speed of the step start (zero-order hold: the wheel speed
-   changes by far less than 1e-3 over a step);
+   torque command from that axle's creep (zero-order hold until the next sample; with
+   h = 2 ms two samples fall in a step and both see the creep of the step start);
+2. the drives (one identical drive per axle) are integrated over h with the compiled batch
+   stepper ``drives.compiled`` (RK4 or forward Euler in sub-steps, ``INTEGRATOR`` and
+   ``SUBSTEP_TIME``; ``drives.stepping`` in numpy for the exponential integrator), the motor
+   speed held at gear_ratio x wheel angular speed of the step start (zero-order hold: the
+   wheel speed changes by far less than 1e-3 over a step);
 3. the torque applied to the wheels over the step is gear_ratio x the step-mean motor torque
    (the integrator's own quadrature of the torque), not the end-of-step sample.
 
@@ -182,9 +183,13 @@ class TractionChain:
         if h <= 0:
             return self.torque
         omega = np.asarray(angular_speed, float)
-        while self._next_sample <= self.t + 1e-12:
-            self.sample(self.t, speed, creep(omega, self._radius, speed, self._floor))
-            self._next_sample += self._period
+        if self._next_sample <= self.t + 1e-12:
+            # the creep of the step start, held over the step (zero-order hold), for every
+            # controller sample that falls in this step
+            creeps = creep(omega, self._radius, speed, self._floor)
+            while self._next_sample <= self.t + 1e-12:
+                self.sample(self.t, speed, creeps)
+                self._next_sample += self._period
         n = max(1, math.ceil(h / self.substep - 1e-9))
         u = self._u
         u[0] = self.command

@@ -26,6 +26,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from exuloco.cases import cut  # noqa: E402
+from exuloco.defaults import DEFAULT_STEP  # noqa: E402
 from exuloco.io import save_figure, write_text  # noqa: E402
 from exuloco.scenario import scenario  # noqa: E402
 from exuloco.sweep import sweep  # noqa: E402
@@ -210,7 +211,7 @@ def _observations(data, table, xs, ys, phase) -> list[str]:
 
 def write_report(out_dir, duration: float = DURATION, thresholds=THRESHOLDS,
                  speeds_kmh=SPEEDS_KMH, drives=DRIVES, client=None, workers=None,
-                 step: float = 1e-3, progress: bool = True, base=None,
+                 step: float = DEFAULT_STEP, progress: bool = True, base=None,
                  phase: str = WET_PHASE) -> Path:
     """Run the sweep (reusing finished cases in out_dir/sweep) and write the report.
 
@@ -294,7 +295,8 @@ def main(argv=None) -> int:
                         help=f"simulated seconds per case (default {DURATION:g})")
     parser.add_argument("--workers", type=int, help="local worker processes (default: cores)")
     parser.add_argument("--scheduler", help="Dask scheduler address tcp://HOST:PORT")
-    parser.add_argument("--step-ms", type=float, default=1.0, help="mechanical step [ms]")
+    parser.add_argument("--step-ms", type=float, default=DEFAULT_STEP * 1e3,
+                        help="mechanical step [ms] (default %(default)s)")
     args = parser.parse_args(argv)
     os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")
     os.environ.setdefault("EXUDYN_NO_USER_SETTINGS", "1")

@@ -23,6 +23,7 @@ import numpy as np
 
 from contact.wear import N_PER_MM2
 from exuloco import simulate
+from exuloco.defaults import DEFAULT_STEP
 from exuloco.io import write_text
 from exuloco.results import Results
 from exuloco.result_plots import (plot_axles, plot_creep_trajectory, plot_phase_bars, plot_speed,
@@ -60,7 +61,7 @@ def _run_case(name: str, variant: str, step: float, folder: str) -> tuple[float,
     return time.perf_counter() - t0, r.wall_time
 
 
-def run_all(out: Path, drives=DEFAULT_VARIANTS, scenarios=SCENARIOS, step: float = 1e-3,
+def run_all(out: Path, drives=DEFAULT_VARIANTS, scenarios=SCENARIOS, step: float = DEFAULT_STEP,
             log=print, reuse: bool = False, workers: int | None = None) -> dict:
     """Simulate every (scenario, variant) in ``workers`` processes (default: one per core) and
     save each under out/runs/<scenario>-<variant>/; return {(scenario, variant): Results}.
@@ -234,7 +235,7 @@ def _figures(runs: dict, name: str, out: Path) -> list[str]:
     return [str(Path(f).relative_to(out)) for f in files]
 
 
-def write_report(out, drives=DEFAULT_VARIANTS, scenarios=SCENARIOS, step: float = 1e-3,
+def write_report(out, drives=DEFAULT_VARIANTS, scenarios=SCENARIOS, step: float = DEFAULT_STEP,
                  log=print, reuse: bool = False, workers: int | None = None) -> Path:
     """Run the study and write out/wear_report.md with figures/ and runs/ beside it
     (``reuse``: load runs already saved in out/runs instead of simulating them again)."""

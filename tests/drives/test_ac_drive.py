@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from drives import ACDrive, FOCParameters, InverterParameters, voltage_limit
+from drives import ACDrive, InverterParameters, voltage_limit
 from drives.simulate import integrate_fixed_step
 
 VDC = 3000.0

@@ -20,7 +20,7 @@ def hand_load_transfer(p, torque, a, creep):
     sum x^2. The body passes the bogie forces and the coupler force at coupler height to the two
     bogies.
     """
-    R, J, g = p.wheel_radius, p.wheelset_spin_inertia, p.gravity
+    R, J = p.wheel_radius, p.wheelset_spin_inertia
     F = (torque - J * a * (1 + creep) / R) / R              # per axle, wheel spin inertia included
     shear_h = 0.5 * (p.bogie_top_height + p.body_bogie_gap + p.bogie_top_height)
     k_rod, k_sh = p.traction_rod_stiffness, p.body_bogie_shear_stiffness

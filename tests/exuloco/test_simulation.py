@@ -7,6 +7,7 @@ import pytest
 from drives import tractive_effort
 from exuloco import SimulationDiverged, simulate
 from exuloco.cli import main as cli_main
+from exuloco.defaults import DEFAULT_STEP
 from exuloco.scenario import (PRESET_LOAD_FORCE, FrictionChange, Phase, RailPatch, Scenario,
                               TimeSchedule, TrackSchedule)
 
@@ -81,7 +82,7 @@ def test_track_schedule_patch_edge_times():
     sc = Scenario("patch", initial_speed=SPEED, duration=2.2, load_force=PRESET_LOAD_FORCE,
                   friction=TrackSchedule("dry", (RailPatch(start, 1e3, "wet"),)),
                   settling_time=0.0)
-    r = simulate(sc, drive="dc", output_step=1e-3)
+    r = simulate(sc, drive="dc")  # sampled every step (2 ms)
     from exuloco.results import CONDITION_NAMES
     wet = CONDITION_NAMES.index("wet")
     spacing = np.asarray(r.params.axle_positions[0]) - np.asarray(r.params.axle_positions)
@@ -96,13 +97,17 @@ def test_track_schedule_patch_edge_times():
 
 @pytest.mark.parametrize("drive", ["dc", "ac"])
 def test_step_halving_changes_phase_statistics_under_1_percent(drive):
+    """At the default step (2 ms) against half of it: phase means within 1 %, and the
+    wear-index standard deviation within 1 % of the mean (a steady phase's is near zero)."""
     sc = SHORT_WET.replace(duration=2.5, phases=(Phase("dry", 0.5, 1.0), Phase("wet", 1.0, 2.5)))
-    coarse = simulate(sc, drive=drive, step=1e-3).phase_statistics()
-    fine = simulate(sc, drive=drive, step=5e-4).phase_statistics()
+    coarse = simulate(sc, drive=drive, step=DEFAULT_STEP).phase_statistics()
+    fine = simulate(sc, drive=drive, step=DEFAULT_STEP / 2).phase_statistics()
     for phase in coarse:
         for name in ("creep_mean", "tangential_force_mean", "wear_index_mean"):
             a, b = coarse[phase][name], fine[phase][name]
             assert np.max(np.abs(a - b) / np.abs(b)) < 0.01, (phase, name, a, b)
+        a, b = coarse[phase]["wear_index_std"], fine[phase]["wear_index_std"]
+        assert np.max(np.abs(a - b) / fine[phase]["wear_index_mean"]) < 0.01, (phase, a, b)
 
 
 def test_bad_input_is_refused_before_the_run():
@@ -188,8 +193,8 @@ def test_switching_inverter_delivers_the_averaged_torque():
     the carrier's time scale, which 1 ms samples cannot resolve)."""
     sc = Scenario("pwm", initial_speed=SPEED, duration=0.06, load_force=PRESET_LOAD_FORCE,
                   settling_time=0.0)
-    switching = simulate(sc, drive="ac", fidelity="switching", output_step=1e-3)
-    averaged = simulate(sc, drive="ac", output_step=1e-3)
+    switching = simulate(sc, drive="ac", fidelity="switching", step=1e-3)
+    averaged = simulate(sc, drive="ac", step=1e-3)
     m = switching.window(0.02, 0.06)
     mean_sw = switching["wheel_torque"][m].mean(axis=0)
     mean_av = averaged["wheel_torque"][m].mean(axis=0)

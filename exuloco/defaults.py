@@ -1,0 +1,9 @@
+"""Solver defaults shared by ``simulate``, the CLI and the studies (no heavy imports)."""
+
+#: Default mechanical step h [s]. Chosen by measurement (``benchmarks/step_convergence.py``,
+#: docs/STUDY.md): halving it from 2 ms to 1 ms changes the phase means of the study cases by
+#: at most 0.03 % (creep, traction, wear index) and the wear mass by 0.01 %; 4 ms is as close
+#: again. The wheelset bounce mode (137.5 Hz) is not resolved at 2 ms: it barely reaches the
+#: phase statistics (its share of the wear-index standard deviation is below 0.1 % of the mean
+#: except in the wet-to-dry spike, see docs/STUDY.md).
+DEFAULT_STEP = 2e-3
