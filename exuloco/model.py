@@ -368,14 +368,16 @@ def _make_creep_uf(var, Q_ref: float, C_ref: float):
 
 
 def default_settings(step: float = 1e-3, end_time: float = 1.0):
-    """Generalized-alpha with the tuned Newton settings of EXUDYN.md; no solution file."""
+    """Generalized-alpha with tuned Newton settings (EXUDYN.md; tolerance below); no solution file."""
     s = exu.SimulationSettings()
     s.solution.file.write = False
     s.solution.sensors.writePeriod = step
     s.timeIntegration.numberOfSteps = max(1, int(round(end_time / step)))
     s.timeIntegration.endTime = end_time
     s.timeIntegration.verboseMode = 0
-    s.timeIntegration.newton.relativeTolerance = 1e-6
+    # 1e-4: against 1e-6 the phase statistics of dry-wet-dry move by under 1e-5 relative (the
+    # 2 ms step's own error is 1e-4), with 1.3 instead of 2.3 Newton iterations per step
+    s.timeIntegration.newton.relativeTolerance = 1e-4
     s.timeIntegration.newton.modifiedNewtonContractivity = 0.1
     s.timeIntegration.generalizedAlpha.spectralRadius = 0.9
     s.parallel.numberOfThreads = 1
@@ -954,8 +956,13 @@ def _results(model, record) -> dict:
     Q_ref, C_ref = model.creep_stiffness_ref
     C = C_ref * (Q / Q_ref) ** (2.0 / 3.0)
     x_axle = np.asarray(lay.axle_x)[None, :] + np.repeat(q[:, [3, 6]], 3, axis=1)
+    # the few distinct conditions once, then gathered by index (not 5 x 6 getattr per row)
+    distinct: dict = {}
     conds = [model._friction(t[j], x_axle[j]) for j in range(len(t))]
-    fp = {name: np.array([[getattr(c, name) for c in row] for row in conds])
+    index = np.array([[distinct.setdefault(id(c), (len(distinct), c))[0] for c in row]
+                      for row in conds], dtype=np.intp).reshape(len(t), N_AXLES)
+    table = [c for _, c in sorted(distinct.values(), key=lambda item: item[0])]
+    fp = {name: np.array([getattr(c, name) for c in table])[index]
           for name in ("kA", "kS", "mu0", "A", "B")}
     Vl = V_lag[:, None]
     Ft = 2 * polach_law(Q, slip / Vl, Vl, fp["kA"], fp["kS"], fp["mu0"], fp["A"], fp["B"], C)
@@ -963,7 +970,7 @@ def _results(model, record) -> dict:
            "bogie2": q[:, BOGIE[1]], "speed": v[:, 0], "train_speed": v[:, TRAIN_X],
            "normal_force": N, "slip_velocity": slip, "creep": slip / V[:, None],
            "tangential_force": Ft, "angular_speed": omega, "wheelset_z": q[:, WHEEL_Z],
-           "position": x_axle}
+           "position": x_axle, "friction": np.array([c.name for c in table])[index]}
     torque = [r[3] for r in record]
     out["torque"] = np.array([np.zeros(N_AXLES) if tq is None else tq for tq in torque],
                              float)[keep]

@@ -30,6 +30,39 @@ QUANTITIES = {
 }
 
 
+#: points per line beyond which a series is drawn as its min-max envelope (a figure is ~1000
+#: pixels wide: drawing 25 000 points per line costs seconds and shows nothing more)
+MAX_LINE_POINTS = 2000
+
+
+def envelope(t, y, max_points: int = MAX_LINE_POINTS):
+    """(t, y) thinned to at most ``max_points``: per bin of samples its minimum and maximum, in
+    time order, so peaks (the wet-to-dry wear spike) keep their height. Unchanged if short.
+
+    Example
+    -------
+    >>> t = np.arange(10000) * 1e-3
+    >>> y = np.zeros(10000); y[4321] = 5.0
+    >>> tt, yy = envelope(t, y, 100)
+    >>> len(tt) <= 100, float(yy.max())
+    (True, 5.0)
+    """
+    t, y = np.asarray(t), np.asarray(y)
+    n = len(t)
+    if n <= max_points:
+        return t, y
+    bins = max_points // 2
+    per = -(-n // bins)  # ceiling
+    pad = bins * per - n
+    yy = np.concatenate([y, np.full(pad, y[-1])]).reshape(bins, per)
+    tt = np.concatenate([t, np.full(pad, t[-1])]).reshape(bins, per)
+    lo, hi = yy.argmin(axis=1), yy.argmax(axis=1)
+    first, second = np.minimum(lo, hi), np.maximum(lo, hi)
+    rows = np.arange(bins)
+    return (np.column_stack([tt[rows, first], tt[rows, second]]).ravel(),
+            np.column_stack([yy[rows, first], yy[rows, second]]).ravel())
+
+
 def _mark_changes(ax, results) -> None:
     friction = results.scenario.friction
     for change in getattr(friction, "changes", ()):
@@ -40,7 +73,7 @@ def plot_speed(runs: dict, path: Path) -> Path:
     """Vehicle speed [km/h] over time, one line per run."""
     fig, ax = plt.subplots(figsize=(7, 3.5))
     for label, r in runs.items():
-        ax.plot(r.t, r["vehicle_speed"] * 3.6, label=label)
+        ax.plot(*envelope(r.t, r["vehicle_speed"] * 3.6), label=label)
         _mark_changes(ax, r)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("vehicle speed [km/h]")
@@ -58,7 +91,8 @@ def plot_axles(runs: dict, quantity: str, path: Path, window: tuple | None = Non
     for ax, (label, r) in zip(axes[:, 0], runs.items()):
         mask = slice(None) if window is None else r.window(*window)
         for axle in range(r[name].shape[1]):
-            ax.plot(r.t[mask], r[name][mask, axle] * scale, lw=0.8, label=f"axle {axle + 1}")
+            ax.plot(*envelope(r.t[mask], r[name][mask, axle] * scale), lw=0.8,
+                    label=f"axle {axle + 1}")
         if quantity == "creep":
             ax.axhline(r.params.creep_threshold * 100, color="k", ls="--", lw=0.8)
         _mark_changes(ax, r)

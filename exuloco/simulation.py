@@ -160,13 +160,13 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
     wall = _time.perf_counter() - t0
     if progress is not None:
         progress(sc.duration, sc.duration)
-    series = _series(out, record, chain, every, origin, sc.friction, p)
+    series = _series(out, record, chain, every, origin, p)
     return Results(series.pop("t"), series, sc, drive=chain.kind, fidelity=fidelity, params=p,
                    wall_time=wall, slip_control=slip_control)
 
 
 def _series(out: dict, record: list, chain: TractionChain, every: int, origin: float,
-            schedule, params: LocomotiveParameters) -> dict:
+            params: LocomotiveParameters) -> dict:
     """Align the mechanics (one row per step start) with the chain record; decimate; add wear."""
     t = out["t"]
     rec_t = np.array([r[0] for r in record])
@@ -196,10 +196,15 @@ def _series(out: dict, record: list, chain: TractionChain, every: int, origin: f
     series["motor_torque"] = np.asarray(drive.torque(states)).reshape(len(x), AXLES)
     for k, name in enumerate(drive.state_names):
         series[f"drive_{name}"] = x[:, k, :]
-    codes = {name: i for i, name in enumerate(CONDITION_NAMES)}
-    series["friction_code"] = np.array(
-        [[codes[c] for c in schedule.conditions(tt, pos)]
-         for tt, pos in zip(series["t"], series["position"])], dtype=np.int16)
+    # the conditions the model applied (its friction provider on the same schedule), coded
+    names = out["friction"][rows]
+    series["friction_code"] = np.full(names.shape, -1, dtype=np.int16)
+    for code, name in enumerate(CONDITION_NAMES):
+        series["friction_code"][names == name] = code
+    if np.any(series["friction_code"] < 0):
+        unknown = sorted(set(names[series["friction_code"] < 0].tolist()))
+        raise ValueError(f"friction conditions {unknown} have no code; known: "
+                         + ", ".join(CONDITION_NAMES))
     if not all(np.all(np.isfinite(v)) for v in series.values()):
         name = next(k for k, v in series.items() if not np.all(np.isfinite(v)))
         row = np.argwhere(~np.isfinite(series[name]))[0]

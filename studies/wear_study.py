@@ -235,6 +235,14 @@ def _figures(runs: dict, name: str, out: Path) -> list[str]:
     return [str(Path(f).relative_to(out)) for f in files]
 
 
+def _figures_of_saved_runs(name: str, out: str, variants: tuple) -> list[str]:
+    """``_figures`` in a worker process, from the runs saved under out/runs (plain paths in,
+    plain paths out: nothing large crosses the process boundary)."""
+    folder = Path(out)
+    runs = {(name, v): Results.load(folder / "runs" / f"{name}-{v}") for v in variants}
+    return _figures(runs, name, folder)
+
+
 def write_report(out, drives=DEFAULT_VARIANTS, scenarios=SCENARIOS, step: float = DEFAULT_STEP,
                  log=print, reuse: bool = False, workers: int | None = None) -> Path:
     """Run the study and write out/wear_report.md with figures/ and runs/ beside it
@@ -270,12 +278,18 @@ def write_report(out, drives=DEFAULT_VARIANTS, scenarios=SCENARIOS, step: float 
         for c in claims(runs, main_wd, main_dw):
             lines.append(f"| {c['claim']} | {c['ours']} | {'yes' if c['agree'] else '**no**'} |")
         lines.append("")
-    for name in scenarios:
-        if not all((name, d) in runs for d in DRIVES):
-            continue  # the report compares AC with DC: both are needed
+    # the report compares AC with DC: both are needed
+    shown = [name for name in scenarios if all((name, d) in runs for d in DRIVES)]
+    # figures (matplotlib: about 0.5 s each) drawn per scenario in parallel processes
+    workers = max(1, min(workers or os.cpu_count() or 1, len(shown) or 1))
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        figures = dict(zip(shown, pool.map(
+            _figures_of_saved_runs, shown, [str(out)] * len(shown),
+            [tuple(v for v in VARIANTS if (name, v) in runs) for name in shown])))
+    for name in shown:
         lines += [f"## {name}", "", "### Table 4, ours beside the paper's", "", _table4(runs, name),
                   "", "### Figures", ""]
-        for f in _figures(runs, name, out):
+        for f in figures[name]:
             lines.append(f"![{Path(f).stem}]({f})")
         lines.append("")
     lines += ["## Discussion", "", DISCUSSION]
