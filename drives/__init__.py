@@ -14,8 +14,8 @@ from drives.dc_drive import (CurrentRegulatorGains, DCDrive, DCDriveParameters,
                              design_current_regulator)
 from drives.creep_control import CreepController, CreepControllerParameters, creep
 from drives.dc_motor import DCMotor, DCMotorParameters
-from drives.envelope import (TRACTIVE_EFFORT_RATE, EnvelopeParameters, RampLimiter, axle_torque,
-                             check_notch, motor_torque, tractive_effort)
+from drives.envelope import (TRACTIVE_EFFORT_RATE, EnvelopeParameters, EnvelopeTable, RampLimiter,
+                             axle_torque, check_notch, motor_torque, tractive_effort)
 from drives.foc import FieldOrientedController, FOCGains, FOCParameters, design_current_loops
 from drives.induction_motor import (InductionMotor, InductionMotorParameters, RatedPoint,
                                     SteadyState, breakdown, equivalent_circuit_torque,
@@ -24,7 +24,7 @@ from drives.inverter import FIDELITIES, Inverter, InverterParameters, voltage_li
 from drives.stepping import check_finite, exponential_step, rk4_step
 
 __all__ = [
-    "ACDrive", "CreepController", "CreepControllerParameters", "EnvelopeParameters",
+    "ACDrive", "CreepController", "CreepControllerParameters", "EnvelopeParameters", "EnvelopeTable",
     "RampLimiter", "TRACTIVE_EFFORT_RATE", "axle_torque", "check_notch", "creep",
     "motor_torque", "tractive_effort", "CurrentRegulatorGains", "DCDrive", "DCDriveParameters", "DCMotor",
     "DCMotorParameters", "FIDELITIES", "FOCGains", "FOCParameters", "FieldOrientedController",

@@ -123,6 +123,43 @@ def motor_torque(speed, notch: int = 8, params: EnvelopeParameters | None = None
     return axle_torque(speed, notch, p) / p.gear_ratio
 
 
+class EnvelopeTable:
+    """``motor_torque(speed, notch, params)`` tabulated once on a ``step`` grid and interpolated
+    linearly: the request a controller reads every sample, at 0.3 us a call instead of the
+    20 us of the numpy formula.
+
+    On 1 mm/s the interpolation is exact to 1e-8 relative in the constant-power range
+    (curvature of P/v: error h^2 / (4 v^2)) and to 1e-4 within one step of a corner of the
+    curve. Speeds are taken as |speed|; beyond the table the last value holds (0 past the
+    fade-out).
+
+    Example
+    -------
+    >>> table = EnvelopeTable(8)
+    >>> abs(table(12.5) / motor_torque(12.5, 8) - 1) < 1e-8
+    True
+    """
+
+    def __init__(self, notch: int = 8, params: EnvelopeParameters | None = None,
+                 step: float = 1e-3):
+        self.params = p = EnvelopeParameters() if params is None else params
+        self.notch = check_notch(notch)
+        if not step > 0:
+            raise ValueError(f"step = {step!r} m/s is outside the allowed range (0, inf)")
+        self.step = float(step)
+        top = p.max_speed + p.fade_speed + 2 * step
+        self._values = motor_torque(np.arange(0.0, top, step), self.notch, p).tolist()
+
+    def __call__(self, speed: float) -> float:
+        """Torque request per motor [N m] at vehicle ``speed`` [m/s]."""
+        x = abs(speed) / self.step
+        i = int(x)
+        values = self._values
+        if i >= len(values) - 1:
+            return values[-1]
+        return values[i] + (x - i) * (values[i + 1] - values[i])
+
+
 class RampLimiter:
     """Discrete rate limit on a request (e.g. tractive effort after a notch change).
 

@@ -79,7 +79,7 @@ from contact import hertz_patch
 from contact.friction import FrictionCondition
 from contact.polach import polach_law
 from drives import (CreepController, CreepControllerParameters,
-                    EnvelopeParameters, TractionDrive, check_notch, creep, motor_torque)
+                    EnvelopeParameters, EnvelopeTable, TractionDrive, check_notch, creep)
 from exuloco.parameters import LocomotiveParameters
 from exuloco import traction
 from exuloco.scenario import FrictionChange, TimeSchedule, TrackSchedule
@@ -266,20 +266,8 @@ class Rig:
         self.envelope = env = EnvelopeParameters(wheel_radius=setup.wheel_radius,
                                                  gear_ratio=setup.gear_ratio)
         self.state_names = ("speed", "wheel_angular_speed") + tuple(drive.state_names)
-        # the request, tabulated once from drives.motor_torque (a scalar call costs more than
-        # the rest of a sample); linear interpolation on 1 mm/s is exact to 1e-8 relative
-        self._table_step = 1e-3
-        top = env.max_speed + env.fade_speed + 2 * self._table_step
-        self._table = motor_torque(np.arange(0.0, top, self._table_step), self.notch, env).tolist()
-
-    def torque_request(self, speed: float) -> float:
-        """Envelope torque request per motor at ``speed`` [m/s] -> [N m] (``motor_torque``)."""
-        x = abs(speed) / self._table_step
-        i = int(x)
-        table = self._table
-        if i >= len(table) - 1:
-            return table[-1]
-        return table[i] + (x - i) * (table[i + 1] - table[i])
+        # the request, tabulated once (a scalar motor_torque costs more than a whole sample)
+        self.torque_request = EnvelopeTable(self.notch, env)
 
     def creep(self, y) -> float:
         """Creep of state ``y`` [1] (``drives.creep`` with the controller's speed floor)."""

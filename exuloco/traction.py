@@ -35,7 +35,7 @@ import math
 import numpy as np
 
 from drives import (TRACTIVE_EFFORT_RATE, ACDrive, CreepController, CreepControllerParameters,
-                    DCDrive, EnvelopeParameters, RampLimiter, creep, motor_torque)
+                    DCDrive, EnvelopeParameters, EnvelopeTable, RampLimiter, creep)
 from drives import compiled
 from drives.stepping import check_finite, euler_step, exponential_step, rk4_step
 from exuloco._fields import lookup
@@ -102,7 +102,8 @@ class TractionChain:
         self.notch = notch
         # each axle gets its share of the locomotive's six-axle envelope, also on a rig
         self.envelope = EnvelopeParameters(wheel_radius=p.wheel_radius, gear_ratio=p.gear_ratio)
-        motor_torque(0.0, notch, self.envelope)  # validates the notch now
+        # the notch request, tabulated once (validates the notch now)
+        self._envelope_request = EnvelopeTable(notch, self.envelope)
         # the threshold is a locomotive parameter (Table 1); the gains are the controller's
         self.controller_params = controller or CreepControllerParameters(
             threshold=p.creep_threshold)
@@ -138,7 +139,6 @@ class TractionChain:
     # ------------------------------------------------------------------------------------
     def start(self, speed: float, angular_speed) -> np.ndarray:
         """Steady state at the start: the full request, no cut; returns wheel torques [N m]."""
-        self._request_key = None
         request = self._envelope_request(speed)
         self.ramp.reset(request)
         self.controller.reset()
@@ -155,14 +155,6 @@ class TractionChain:
     def _motor_torque(self, x) -> np.ndarray:
         return np.asarray(self.drive.torque(x), dtype=float)
 
-    def _envelope_request(self, speed: float) -> float:
-        """The notch request at ``speed``, re-evaluated when the speed moved by 1 mm/s (the
-        request changes by 1e-4 relative then, far below the ramp's resolution)."""
-        key = round(speed, 3)
-        if key != self._request_key:
-            self._request_key = key
-            self._request_value = motor_torque(key, self.notch, self.envelope)
-        return self._request_value
 
     def sample(self, t: float, speed: float, creeps) -> None:
         """One controller sample at time t: envelope, ramp and creep control per axle."""

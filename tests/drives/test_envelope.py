@@ -71,3 +71,20 @@ def test_ramp_limit_respected():
 def test_bad_notch_raises_naming_range(notch):
     with pytest.raises((ValueError, TypeError), match="notch|0-8"):
         tractive_effort(10.0, notch)
+
+
+def test_envelope_table_interpolates_the_formula():
+    """The tabulated request equals motor_torque: to 1e-4 relative anywhere (a corner falls
+    inside one 1 mm/s step), to 1e-7 inside the constant-power range, and 0 past the fade."""
+    from drives import EnvelopeTable
+    p = EnvelopeParameters()
+    table = EnvelopeTable(8, p)
+    speeds = np.random.default_rng(7).uniform(0.0, p.max_speed + p.fade_speed, 2000)
+    exact = motor_torque(speeds, 8, p)
+    got = np.array([table(v) for v in speeds])
+    scale = np.maximum(np.abs(exact), 1.0)
+    assert np.max(np.abs(got - exact) / scale) < 1e-4
+    power = (speeds > p.corner_speed + 0.01) & (speeds < p.max_speed - 0.01)
+    assert np.max(np.abs(got - exact)[power] / exact[power]) < 1e-7
+    assert table(-12.5) == table(12.5)
+    assert table(p.max_speed + p.fade_speed + 5.0) == 0.0
