@@ -847,12 +847,25 @@ def _quasi_static(model, V0, torque, q, v, tol=1e-9, max_iter=30):
             Jac = None  # a step that needed damping: refresh the Jacobian
         z, r = z_new, r_new
     else:
+        # a wheel whose torque no creep can balance at the normal force the load transfer
+        # leaves it (at the last iterate): beyond its adhesion
+        qq, vv, aa = unpack(z)
+        normal = model.state_from_coordinates(0.0, qq, vv).normal_force
+        beyond = []
+        for i in range(N_AXLES):
+            try:
+                solve_creep(conds[i], normal[i], (torque[i] - J * aa / R) / R, Vc,
+                            C_ref * (max(normal[i], 1.0) / 2 / Q_ref) ** (2 / 3))
+            except ValueError:
+                beyond.append(i)
         worst = int(np.argmax(np.abs(r)))
-        if worst in spin:  # a wheel whose torque no creep can balance: beyond its adhesion
-            axle = spin.index(worst)
+        if beyond or worst in spin:
+            axles = beyond or [spin.index(worst)]
+            names = (f"axle {axles[0] + 1}" if len(axles) == 1 else
+                     "axles " + ", ".join(str(i + 1) for i in axles))
             raise ValueError(
-                f"quasi-static start: the initial torque {torque[axle]:.4g} N m exceeds the "
-                f"adhesion of axle {axle + 1} on {conds[axle].name!r} rail at {V0:.4g} m/s "
+                f"quasi-static start: the initial torque {torque[axles[0]]:.4g} N m exceeds the "
+                f"adhesion of {names} on {conds[axles[0]].name!r} rail at {V0:.4g} m/s "
                 "(traction unloads the leading axle of each bogie); lower the torque or notch, "
                 "or start faster")
         raise RuntimeError(f"quasi-static start did not converge: residual {np.linalg.norm(r):.3g} N"

@@ -119,8 +119,8 @@ def test_bad_input_is_refused_before_the_run():
         simulate(SHORT_WET, drive="dc", fidelity="switching")
     with pytest.raises(ValueError, match="output_step"):
         simulate(SHORT_WET, output_step=1.5e-3)
-    # notch 8 at 30 km/h asks 64 kN per axle; the unloaded leading axle of bogie 2 carries less
-    with pytest.raises(ValueError, match="exceeds the adhesion of axle 4"):
+    # notch 8 at 30 km/h asks 64 kN per axle; the unloaded leading axles (1, 4) carry less
+    with pytest.raises(ValueError, match=r"exceeds the adhesion of axles 1, 4 "):
         simulate(SHORT_WET.replace(initial_speed=30 / 3.6))
 
 
