@@ -3,7 +3,8 @@
 Run: ``.venv/bin/python benchmarks/bench_simulation.py [--switching] [--duration S]``.
 For each study case (scenario x drive) it prints the solver wall time, the wall time including
 building and post-processing, and wall / simulated. Targets (issue 5, 2 cores): 50 s of
-dry-wet-dry under 5 s for DC and AC averaged; AC switching under 10 min for 50 s.
+dry-wet-dry under 5 s for DC and AC averaged; AC switching under 10 min for 50 s (about 95 s
+now: ``--switching`` runs it in full).
 Speed is never asserted in the tests; the figures measured go into the README.
 """
 from __future__ import annotations
@@ -16,7 +17,7 @@ os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")
 os.environ.setdefault("EXUDYN_NO_USER_SETTINGS", "1")
 
 from exuloco import simulate  # noqa: E402
-from exuloco.scenario import scenario  # noqa: E402
+from exuloco.scenario import Scenario, scenario  # noqa: E402
 
 CASES = [("dry-wet-dry-polach", "dc", "averaged"), ("dry-wet-dry-polach", "ac", "averaged"),
          ("dry-wet-polach", "dc", "averaged"), ("dry-wet-polach", "ac", "averaged"),
@@ -28,7 +29,7 @@ def main(argv=None) -> None:
     parser.add_argument("--switching", action="store_true", help="add AC with the switching "
                         "inverter (long)")
     parser.add_argument("--duration", type=float, help="simulated seconds of the switching case "
-                        "(default 50; the RTF is per simulated second)")
+                        "on dry rail (default: the full 50 s dry-wet-dry-polach)")
     args = parser.parse_args(argv)
     cases = list(CASES)
     if args.switching:
@@ -37,9 +38,9 @@ def main(argv=None) -> None:
           f"{'total s':>8s} {'wall/sim':>9s}")
     for name, drive, fidelity in cases:
         sc = scenario(name)
-        if fidelity == "switching" and args.duration:
-            sc = sc.replace(duration=args.duration, phases=tuple(
-                p for p in sc.phases if p.t_end <= args.duration))
+        if fidelity == "switching" and args.duration:  # dry rail, no settling: a speed probe
+            sc = Scenario("switching-probe", initial_speed=sc.initial_speed,
+                          duration=args.duration, load_force=sc.load_force, settling_time=0.0)
         t0 = time.perf_counter()
         r = simulate(sc, drive=drive, fidelity=fidelity)
         total = time.perf_counter() - t0

@@ -8,7 +8,8 @@ stored every step, the default) and prints,
 for each pair (h, h/2), the largest relative change over phases and axles of the phase means
 the study reports (creep, tangential force, wear index) and of the wear-index standard
 deviation (the vibration content, relative to the mean wear index: in a steady phase it is
-near zero), plus the wear mass per axle. Issue 5 asks that halving the
+near zero), the wear mass per axle, and the largest wear index after settling (the
+wet-to-dry spike: a sub-millisecond event, so it converges only at first order). Issue 5 asks that halving the
 step changes the phase statistics by under 1 %; this is how the default step was chosen.
 """
 from __future__ import annotations
@@ -39,6 +40,10 @@ def worst_change(coarse, fine) -> dict:
                         for ph in sb)
     a, b = coarse.wear_mass(), fine.wear_mass()
     out["wear_mass"] = float(np.max(np.abs(a - b) / np.abs(b)))
+    # the largest wear index after settling: the wet-to-dry spike where there is one
+    settled = coarse.scenario.settling_time
+    a, b = (float(r["wear_index"][r.t >= settled].max()) for r in (coarse, fine))
+    out["wear_index_max"] = abs(a - b) / b
     return out
 
 
@@ -50,7 +55,8 @@ def main(argv=None) -> None:
                         default=["dry-wet-dry-polach", "dry-wet-polach", "dry-wet-dry"])
     args = parser.parse_args(argv)
     print(f"{'scenario':>20s} {'drive':>5s} {'h ms':>5s} {'vs h/2':>6s} {'wall s':>7s} "
-          + " ".join(f"{n:>22s}" for n in MEANS + ("wear_index_std", "wear_mass")) + "  [%]")
+          + " ".join(f"{n:>22s}" for n in MEANS + ("wear_index_std", "wear_mass",
+                                                     "wear_index_max")) + "  [%]")
     for name in args.scenarios:
         for drive in args.drives:
             runs = {}

@@ -38,6 +38,7 @@ import numpy as np
 
 from drives._kernel import kernel
 from drives._parameters import Parameters, param
+from drives.envelope import ramp_step
 
 
 @kernel
@@ -91,6 +92,22 @@ def creep_control_law(creep, integral, cut, dt, threshold, proportional_gain, in
     integral = np.minimum(np.maximum(integral + integral_gain * excess * dt, 0.0), 1.0)
     raw = np.minimum(np.maximum(proportional_gain * excess + integral, 0.0), 1.0)
     return integral, np.maximum(raw, cut - restore_rate * dt)
+
+
+@kernel
+def held_samples(samples, dt, creep, target, ramp_value, ramp_rate, integral, cut, threshold,
+                 proportional_gain, integral_gain, restore_rate):
+    """``samples`` controller samples of ``dt`` [s] with the creep of a bank of axles and the
+    request ``target`` held (a mechanical step longer than the sample period): each sample
+    ramps the request (``ramp_step``) and runs ``creep_control_law`` on every axle. Updates
+    the arrays ``integral`` and ``cut`` in place; returns the ramped request [N m]."""
+    for _ in range(samples):
+        ramp_value = ramp_step(ramp_value, target, ramp_rate, dt)
+        new_integral, new_cut = creep_control_law(creep, integral, cut, dt, threshold,
+                                                  proportional_gain, integral_gain, restore_rate)
+        integral[:] = new_integral
+        cut[:] = new_cut
+    return ramp_value
 
 
 class CreepController:

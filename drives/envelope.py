@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drives._kernel import kernel
 from drives._parameters import Parameters, param
 
 PUBLIC = "public data: GT46C-ACe "
@@ -160,6 +161,13 @@ class EnvelopeTable:
         return values[i] + (x - i) * (values[i + 1] - values[i])
 
 
+@kernel
+def ramp_step(value, target, rate, dt):
+    """``value`` moved towards ``target`` by at most ``rate`` x ``dt``."""
+    limit = rate * dt
+    return value + min(max(target - value, -limit), limit)
+
+
 class RampLimiter:
     """Discrete rate limit on a request (e.g. tractive effort after a notch change).
 
@@ -191,8 +199,7 @@ class RampLimiter:
 
     def step(self, dt: float, target: float) -> float:
         """Move towards ``target`` by at most rate x dt; return the new output."""
-        limit = self.rate * dt
-        self.value += min(max(target - self.value, -limit), limit)
+        self.value = ramp_step(self.value, float(target), self.rate, float(dt))
         return self.value
 
 

@@ -36,6 +36,7 @@ import numpy as np
 
 from drives import (TRACTIVE_EFFORT_RATE, ACDrive, CreepController, CreepControllerParameters,
                     DCDrive, EnvelopeParameters, EnvelopeTable, RampLimiter, creep)
+from drives.creep_control import held_samples
 from drives import compiled
 from drives.stepping import check_finite, euler_step, exponential_step, rk4_step
 from exuloco._fields import lookup
@@ -142,6 +143,8 @@ class TractionChain:
         request = self._envelope_request(speed)
         self.ramp.reset(request)
         self.controller.reset()
+        # one controller state per axle (the law runs on the bank, in place)
+        self.controller.integral, self.controller.cut = np.zeros(self.axles), np.zeros(self.axles)
         self.request = request
         self.command = np.full(self.axles, request)
         self.cut = np.zeros(self.axles)
@@ -156,17 +159,25 @@ class TractionChain:
         return np.asarray(self.drive.torque(x), dtype=float)
 
 
-    def sample(self, t: float, speed: float, creeps) -> None:
-        """One controller sample at time t: envelope, ramp and creep control per axle."""
-        dt = self.controller_params.sample_period
-        self.request = self.ramp.step(dt, self._envelope_request(speed))
-        if self.creep_control:
-            self.command = self.controller.step(dt, np.asarray(creeps, float), self.request)
-            self.cut = self.controller.cut
-            if self.slip_control == "common":  # one actuator: the worst axle's cut for all
-                self.command = np.full(self.axles, self.request * (1.0 - float(np.max(self.cut))))
-        else:
+    def sample(self, t: float, speed: float, creeps, samples: int = 1) -> None:
+        """``samples`` controller samples from time t with the speed and the creeps held:
+        envelope, ramp and creep control per axle (one compiled call, ``held_samples``)."""
+        dt = self._period
+        target = self._envelope_request(speed)
+        if not self.creep_control:
+            for _ in range(samples):
+                self.request = self.ramp.step(dt, target)
             self.command = np.full(self.axles, self.request)
+            return
+        ctl = self.controller
+        self.request = self.ramp.value = held_samples(
+            samples, dt, np.ascontiguousarray(creeps, dtype=float), target, self.ramp.value,
+            self.ramp.rate, ctl.integral, ctl.cut, *ctl._law)
+        self.cut = ctl.cut.copy()
+        if self.slip_control == "common":  # one actuator: the worst axle's cut for all
+            self.command = np.full(self.axles, self.request * (1.0 - float(self.cut.max())))
+        else:
+            self.command = self.request * (1.0 - self.cut)
 
     def advance(self, t_end: float, speed: float, angular_speed) -> np.ndarray:
         """Integrate from ``self.t`` to ``t_end`` with the mechanics of the step start; return
@@ -178,10 +189,11 @@ class TractionChain:
         if self._next_sample <= self.t + 1e-12:
             # the creep of the step start, held over the step (zero-order hold), for every
             # controller sample that falls in this step
-            creeps = creep(omega, self._radius, speed, self._floor)
+            samples = 0
             while self._next_sample <= self.t + 1e-12:
-                self.sample(self.t, speed, creeps)
+                samples += 1
                 self._next_sample += self._period
+            self.sample(self.t, speed, creep(omega, self._radius, speed, self._floor), samples)
         n = max(1, math.ceil(h / self.substep - 1e-9))
         u = self._u
         u[0] = self.command

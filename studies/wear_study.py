@@ -329,6 +329,13 @@ DISCUSSION = """\
   "wet steady" wear equals the wet transient's. The paper's low wet-steady wear (0.2 N/mm²)
   implies creep well below the threshold, i.e. a wet rail that carries the full traction, as
   the paper's own Table 3 wet set does (our `dry-wet-dry` runs: 0.66 N/mm²).
+- **The wet-to-dry peak is a sub-millisecond event.** All wheels meet dry rail at once while
+  their creep is held at 4 %; the force jumps and the creep relaxes with the wheel's creep
+  mode (about 0.2 ms here), faster than the 2 ms step. The peak is therefore resolved only at
+  first order in h: 12.0, 12.35, 12.53, 12.62 and 12.67 N/mm² at h = 4, 2, 1, 0.5 and 0.25 ms
+  (DC, dry-wet-dry-polach; extrapolated about 12.7), while the phase means move by under
+  0.02 % (docs/STUDY.md). For the peak itself run with `step=2.5e-4`; a real rail dries over
+  metres, not at one instant, which would flatten it.
 """
 
 
