@@ -15,6 +15,7 @@ import timeit
 import numpy as np
 
 from drives import ACDrive, DCDrive
+from drives import compiled
 from drives.stepping import exponential_step, rk4_step
 
 AXLES = 6
@@ -56,6 +57,11 @@ def costs():
             "rk4_step, 1 substep, mean torque": _cpu_us(
                 lambda: rk4_step(drive, 0.0, x, u, 1e-3, average_torque=True), 1000),
         }
+        # the compiled stepper as the simulation calls it at h = 2 ms (traction.SUBSTEP_TIME)
+        plan = {"DC": (2, "rk4"), "AC averaged": (4, "rk4"), "AC switching": (400, "euler")}[name]
+        compiled.step(drive, 0.0, x, u, 2e-3, *plan)  # compile or load the cache first
+        r[f"compiled.step, 2 ms, {plan[1]} x {plan[0]}"] = _cpu_us(
+            lambda: compiled.step(drive, 0.0, x, u, 2e-3, *plan), 200 if plan[0] > 100 else 3000)
         if drive.autonomous:
             r["exponential_step"] = _cpu_us(lambda: exponential_step(drive, 0.0, x, u, 1e-3), 1000)
             r["exponential_step, mean torque"] = _cpu_us(

@@ -1,12 +1,15 @@
 """drives: traction motors, inverters, controllers, notch envelope and creep control.
 
-Pure numpy/scipy (python-control for linearisation); knows nothing of Exudyn or ``contact``.
+numpy/scipy, with the formulas compiled by numba (``drives._kernel``; python-control for
+linearisation); knows nothing of Exudyn or ``contact``.
 SI units throughout; every parameter carries its unit and source (``params.describe()``).
 Both drives share the interface of ``TractionDrive``: inputs (torque reference, motor speed,
 DC-link voltage), ``initial_state``, ``derivatives(t, x, u)``, ``outputs``, ``torque(x)`` and
 ``linearize``. ``derivatives``, ``outputs`` and ``torque`` broadcast over a trailing axle
 dimension (x of shape (n_states, n), u of shape (3, n)); ``drives.stepping`` advances such a
-batch by one held-input step (``rk4_step``, ``exponential_step``).
+batch by one held-input step (``rk4_step``, ``euler_step``, ``exponential_step``, in numpy) and
+``drives.compiled.step`` does the same for RK4 and Euler in one compiled call (what the
+simulation uses).
 """
 from drives.ac_drive import ACDrive
 from drives.base import TractionDrive

@@ -74,7 +74,12 @@ fall inside sub-steps). Worst step-mean torque error 5.5 % at 50 us, 1.8 % at 20
 that carrier phase (3962 vs 4004 N m mean): a mechanical model should take the step-mean
 torque (``average_torque=True``).
 
-Projected drives' share of 50 s simulated, six drives (the figures above)::
+The simulation now steps the drives with ``drives.compiled.step`` (RK4 and Euler over the same
+formula kernels, compiled): six DC drives over a 2 ms step in about 5 us, six AC drives (RK4 at
+0.5 ms) in about 25 us, the switching inverter's 400 Euler sub-steps in about 3 ms. The numpy
+steppers here remain the reference (``tests/drives/test_compiled.py``) and the exponential
+integrator. Projected share of the numpy steppers in 50 s simulated, six drives (the figures
+above)::
 
     DC           rk4_step x1            1 ms: 2.3 s      2 ms: 1.2 s   (before: 14 s, 7 s)
                  exponential_step       1 ms: 1.9 s      2 ms: 1.0 s
