@@ -136,6 +136,7 @@ def rig_metrics(r, name: str, times, params: LocomotiveParameters) -> dict:
         torque_wet=float(r.axle_torque[late].mean()), torque_carried=carried,
         torque_peak=float(mu_peak * load * params.wheel_radius),
         recovery=float(restored[0] - t2) if restored.size else math.nan,
+        run_after=float(r.t[-1] - t2),
         creep_after=float(r.creep[r.t >= t2 + 0.5].max()),
         torque_end=float(r.axle_torque[-1]),
         request_end=float(r.torque_request[-1] * r.setup.gear_ratio),
@@ -402,7 +403,7 @@ def _markdown(p, loops, creep, cuts, metrics, wet_rows, times, quick, elapsed, f
         f"which is R x Polach(4 %) = {pw['dc']['torque_carried'] / 1e3:.2f} kN m "
         f"({_pct(pw['dc']['torque_wet'], pw['dc']['torque_carried'])}: the rest decelerates "
         f"the wheel with the train, J domega/dt). Wet -> dry at {t2:g} s: "
-        f"full traction returns in {pw['dc']['recovery']:.2f} s (the restore rate), creep "
+        f"full traction returns in {_recovery(pw['dc'])} s (the restore rate), creep "
         f"stays below {max(m['creep_after'] for m in pw.values()) * 100:.2f} %.",
         f"* **The paper's Table 3 wet set never reaches 4 %** under notch 8 at 45 km/h: the rig "
         f"peaks at {paper['dc']['creep_peak'] * 100:.2f} % creep (static load) and the "
@@ -590,7 +591,7 @@ def _markdown(p, loops, creep, cuts, metrics, wet_rows, times, quick, elapsed, f
         ("axle torque, end of wet phase [kN m]", lambda k, m: f"{m['torque_wet'] / 1e3:.2f}"),
         ("R x 2 Polach(Q, that creep) [kN m]", lambda k, m: f"{m['torque_carried'] / 1e3:.2f}"),
         ("R x adhesion peak [kN m]", lambda k, m: f"{m['torque_peak'] / 1e3:.2f}"),
-        ("traction restored after wet -> dry [s]", lambda k, m: f"{m['recovery']:.2f}"),
+        ("traction restored after wet -> dry [s]", lambda k, m: _recovery(m)),
         ("max creep from 0.5 s after wet -> dry [%]", lambda k, m: f"{m['creep_after'] * 100:.3f}"),
         ("axle torque / request at the end", lambda k, m: f"{m['torque_end'] / m['request_end']:.4f}"),
         ("wall time of the run [s] (depends on the machine load)",
@@ -663,6 +664,14 @@ def _markdown(p, loops, creep, cuts, metrics, wet_rows, times, quick, elapsed, f
         "",
     ]
     return "\n".join(lines)
+
+
+def _recovery(m: dict) -> str:
+    """The wet -> dry recovery time [s] as text; "> T (not within the run)" if the cut had not
+    gone back to zero when the run ended T s after the change."""
+    if math.isfinite(m["recovery"]):
+        return f"{m['recovery']:.2f}"
+    return f"> {m['run_after']:.1f} (not within the run)"
 
 
 def _pct(a: float, b: float) -> str:
