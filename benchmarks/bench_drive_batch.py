@@ -58,7 +58,7 @@ def costs():
                 lambda: rk4_step(drive, 0.0, x, u, 1e-3, average_torque=True), 1000),
         }
         # the compiled stepper as the simulation calls it at h = 2 ms (traction.SUBSTEP_TIME)
-        plan = {"DC": (2, "rk4"), "AC averaged": (4, "rk4"), "AC switching": (400, "euler")}[name]
+        plan = {"DC": (2, "rk4"), "AC averaged": (2, "rk4"), "AC switching": (400, "euler")}[name]
         compiled.step(drive, 0.0, x, u, 2e-3, *plan)  # compile or load the cache first
         r[f"compiled.step, 2 ms, {plan[1]} x {plan[0]}"] = _cpu_us(
             lambda: compiled.step(drive, 0.0, x, u, 2e-3, *plan), 200 if plan[0] > 100 else 3000)

@@ -76,7 +76,7 @@ torque (``average_torque=True``).
 
 The simulation now steps the drives with ``drives.compiled.step`` (RK4 and Euler over the same
 formula kernels, compiled): six DC drives over a 2 ms step in about 5 us, six AC drives (RK4 at
-0.5 ms) in about 25 us, the switching inverter's 400 Euler sub-steps in about 3 ms. The numpy
+1 ms) in about 15 us, the switching inverter's 400 Euler sub-steps in about 3 ms. The numpy
 steppers here remain the reference (``tests/drives/test_compiled.py``) and the exponential
 integrator. Projected share of the numpy steppers in 50 s simulated, six drives (the figures
 above)::

@@ -46,14 +46,16 @@ DRIVES = {"dc": DCDrive, "ac": ACDrive}
 #: Drive sub-step [s] and integrator by drive kind and fidelity (measured in drives/stepping.py:
 #: worst torque error against a 1-5 us reference with held inputs, 1 ms steps):
 #: DC, RK4 one step per ms: 8.5e-5 % of a torque step (fastest pole -126 1/s);
-#: AC averaged, RK4 at 0.5 ms: 4e-3 % of a torque step, 7e-2 % in the step that leaves a
-#: voltage limit (exponential Euler, exact where the loops are linear, has 3.4 % there);
+#: AC averaged, RK4 at 1 ms: 8e-2 % of a torque step, 1e-1 % in the step that leaves a
+#: voltage limit (exponential Euler, exact where the loops are linear, has 3.4 % there); in the
+#: coupled dry-wet-dry run the phase statistics at 1 ms equal those at 0.25 ms to 1e-7
+#: (the current loops follow the command within the step either way);
 #: AC switching, forward Euler at 5 us: the PWM edges make any fixed step first order, and
 #: Euler at 5 us matches RK4 at 10 us (worst step-mean torque 1.4 % against 1.2 %, six axles
 #: at 60-130 rad/s, 0.5 us reference) at half the cost.
 #: RK4 and Euler run compiled (``drives.compiled``: the same formulas, numba loops), which
-#: makes the sub-steps cheap: six AC drives over 2 ms in RK4 x 4 cost about 25 us.
-SUBSTEP_TIME = {("dc", "averaged"): 1e-3, ("ac", "averaged"): 5e-4, ("ac", "switching"): 5e-6}
+#: makes the sub-steps cheap: six AC drives over 2 ms in RK4 x 2 cost about 15 us.
+SUBSTEP_TIME = {("dc", "averaged"): 1e-3, ("ac", "averaged"): 1e-3, ("ac", "switching"): 5e-6}
 INTEGRATOR = {("dc", "averaged"): "rk4", ("ac", "averaged"): "rk4",
               ("ac", "switching"): "euler"}
 STEPPERS = {"rk4": rk4_step, "exponential": exponential_step, "euler": euler_step}
