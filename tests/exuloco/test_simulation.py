@@ -199,3 +199,18 @@ def test_switching_inverter_delivers_the_averaged_torque():
     mean_sw = switching["wheel_torque"][m].mean(axis=0)
     mean_av = averaged["wheel_torque"][m].mean(axis=0)
     np.testing.assert_allclose(mean_sw, mean_av, rtol=0.01)
+
+
+@pytest.mark.parametrize("drive", ["dc", "ac"])
+@pytest.mark.parametrize("speed_kmh", [40.0, 50.0, 60.0, 70.0])
+def test_start_holds_across_speeds(drive, speed_kmh):
+    """The quasi-static start is an equilibrium at any speed the notch-8 envelope allows on dry
+    rail: over the first 0.3 s the creep stays within 1e-4 of its start and below the 4 %
+    threshold, with no cut (a DC run at 50 km/h once stopped its solver at 0.067 s on an early
+    build)."""
+    sc = Scenario("start", initial_speed=speed_kmh / 3.6, duration=0.3,
+                  load_force=PRESET_LOAD_FORCE, settling_time=0.0)
+    r = simulate(sc, drive=drive)
+    creep = r["creep"]
+    assert np.all(np.abs(creep - creep[0]) < 1e-4)
+    assert np.all(np.abs(creep) < r.params.creep_threshold) and r["creep_cut"].max() == 0.0
