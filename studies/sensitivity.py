@@ -33,8 +33,7 @@ from exuloco.sweep import sweep  # noqa: E402
 
 DRIVES = ("dc", "ac")
 THRESHOLDS = (0.02, 0.04, 0.06)   # creep_threshold [1]
-#: km/h; notch 8 at 30 km/h has no quasi-static start, and DC at exactly 50 km/h with h = 1 ms
-#: stopped the solver at 0.067 s on main when this was written (see the report's limits)
+#: km/h; notch 8 at 30 km/h has no quasi-static start (see the report's limits)
 SPEEDS_KMH = (40, 55, 70)
 BASE = "dry-wet-polach"
 DURATION = 20.0                   # s: the preset's wet change stays at 10 s
@@ -271,10 +270,9 @@ def write_report(out_dir, duration: float = DURATION, thresholds=THRESHOLDS,
         "the leading axle (unloaded by the traction), the quasi-static start finds no "
         "equilibrium and the drive cannot be initialised, so such cases fail (the sweep records "
         "them as failed and goes on).",
-        "- The grid avoids exactly 50 km/h: when this study was written, DC there with "
-        "h = 1 ms stopped the solver at t = 0.067 s on main (49.5 and 50.5 km/h, h = 0.5 or "
-        "2 ms, and AC all ran; the drive changes then in progress ran it too): a model issue, "
-        "not a property of the drive.",
+        "- An early build once stopped the solver at 0.067 s for DC at exactly 50 km/h; it does "
+        "not recur (50 s runs at 50, 55 and 60 km/h, both drives; "
+        "`tests/exuloco/test_simulation.py::test_start_holds_across_speeds`).",
         f"- {base.duration:g} s is short of the paper's 50 s: the wet steady state (where the paper's AC wear "
         "index exceeds the DC one, 0.9 against 0.2 N/mm^2) is not in these numbers; the "
         "transient dominates the wear mass.",
