@@ -129,8 +129,16 @@ def _step(kind, method, t, x, u, c, dt, substeps, held_size):
 
 
 def supports(drive) -> bool:
-    """True if ``drive`` has compiled kernels (``kernel_kind`` and ``kernel_constants``)."""
-    return getattr(drive, "kernel_kind", None) in HELD_SIZE
+    """True if ``drive`` has compiled kernels (``kernel_kind`` and ``kernel_constants``) and
+    its class has not replaced the equations those kernels stand for: a subclass that
+    overrides ``hold``, ``held_derivatives`` or ``torque`` is stepped in numpy instead, so the
+    compiled stepper never runs other equations than the drive's own."""
+    if getattr(drive, "kernel_kind", None) not in HELD_SIZE:
+        return False
+    cls = type(drive)
+    owner = next(c for c in cls.__mro__ if "kernel_kind" in c.__dict__)
+    return all(getattr(cls, name) is getattr(owner, name)
+               for name in ("hold", "held_derivatives", "torque"))
 
 
 def step(drive, t: float, x, u, dt: float, substeps: int = 1, method: str = "rk4"):
@@ -140,7 +148,8 @@ def step(drive, t: float, x, u, dt: float, substeps: int = 1, method: str = "rk4
     step-mean torque (n,) [N m]) as ``rk4_step``/``euler_step`` with ``average_torque=True``.
     """
     if not supports(drive):
-        raise TypeError(f"{type(drive).__name__} has no compiled kernels")
+        raise TypeError(f"{type(drive).__name__} has no compiled kernels (none, or it overrides "
+                        "the equations they stand for): use drives.stepping")
     if method not in METHODS:
         raise ValueError(f"method = {method!r}; valid names: "
                          + ", ".join(repr(k) for k in METHODS))
@@ -148,6 +157,11 @@ def step(drive, t: float, x, u, dt: float, substeps: int = 1, method: str = "rk4
         raise ValueError(f"need dt > 0 and an integer substeps >= 1, got {dt!r}, {substeps!r}")
     x = np.ascontiguousarray(x, dtype=float)
     u = np.ascontiguousarray(u, dtype=float)
+    # compiled code does not check bounds: the shapes are checked here
+    m = len(drive.state_names)
+    if x.ndim != 2 or x.shape[0] != m or u.shape != (3, x.shape[1]):
+        raise ValueError(f"need x of shape ({m}, n) and u of shape (3, n) for "
+                         f"{type(drive).__name__}, got {x.shape} and {u.shape}")
     kind = drive.kernel_kind
     return _step(kind, METHODS[method], float(t), x, u, drive._kernel_c, float(dt),
                  int(substeps), HELD_SIZE[kind])

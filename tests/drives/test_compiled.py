@@ -53,5 +53,24 @@ def test_compiled_step_refuses_bad_arguments():
         compiled.step(drive, 0.0, x, u, 1e-3, 1, "exponential")
     with pytest.raises(ValueError, match="substeps"):
         compiled.step(drive, 0.0, x, u, 1e-3, 0, "rk4")
+    with pytest.raises(ValueError, match=r"x of shape \(2, n\)"):
+        compiled.step(drive, 0.0, x[:, 0], u, 1e-3, 1, "rk4")
+    with pytest.raises(ValueError, match="u of shape"):
+        compiled.step(drive, 0.0, x, u[:2], 1e-3, 1, "rk4")
     with pytest.raises(TypeError, match="no compiled kernels"):
         compiled.step(object(), 0.0, x, u, 1e-3, 1, "rk4")
+
+
+def test_a_subclass_with_other_equations_is_not_compiled():
+    """A drive subclass that replaces an equation must not be stepped with the base kernels."""
+    from drives import DCDrive
+
+    class LossyDC(DCDrive):
+        def torque(self, x):
+            return 0.95 * super().torque(x)
+
+    class Renamed(DCDrive):
+        pass
+
+    assert compiled.supports(DCDrive()) and compiled.supports(Renamed())
+    assert not compiled.supports(LossyDC())
