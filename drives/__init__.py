@@ -12,7 +12,7 @@ batch by one held-input step (``rk4_step``, ``euler_step``, ``exponential_step``
 simulation uses).
 """
 from drives.ac_drive import ACDrive
-from drives.base import TractionDrive
+from drives.base import PIGains, TractionDrive
 from drives.dc_drive import (CurrentRegulatorGains, DCDrive, DCDriveParameters,
                              design_current_regulator)
 from drives.creep_control import CreepController, CreepControllerParameters, creep
@@ -31,7 +31,8 @@ __all__ = [
     "RampLimiter", "TRACTIVE_EFFORT_RATE", "axle_torque", "check_notch", "creep",
     "motor_torque", "tractive_effort", "CurrentRegulatorGains", "DCDrive", "DCDriveParameters", "DCMotor",
     "DCMotorParameters", "FIDELITIES", "FOCGains", "FOCParameters", "FieldOrientedController",
-    "InductionMotor", "InductionMotorParameters", "Inverter", "InverterParameters", "RatedPoint",
+    "InductionMotor", "InductionMotorParameters", "Inverter", "InverterParameters", "PIGains",
+    "RatedPoint",
     "SteadyState", "TractionDrive", "breakdown", "check_finite", "design_current_loops",
     "design_current_regulator", "equivalent_circuit_torque", "exponential_step", "rated_point",
     "rk4_step", "steady_state", "voltage_limit",

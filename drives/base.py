@@ -28,9 +28,21 @@ True
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 INPUT_NAMES = ("torque_reference", "motor_angular_speed", "dc_link_voltage")
+
+
+@dataclass(frozen=True)
+class PIGains:
+    """Gains of a current PI loop: ``kp`` [V/A], ``ki`` [V/(A s)], back-calculation
+    ``tracking_time`` [s] (the DC armature loop and each FOC axis)."""
+
+    kp: float
+    ki: float
+    tracking_time: float
 
 
 def float_if_scalar(value):

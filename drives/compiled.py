@@ -30,6 +30,7 @@ import numpy as np
 from drives._kernel import kernel
 from drives.ac_drive import ac_rates
 from drives.dc_drive import dc_hold, dc_rates
+from drives.dc_motor import armature_torque
 from drives.foc import input_terms
 from drives.induction_motor import motor_torque
 
@@ -74,7 +75,7 @@ def _rates(kind, t, x, held, c, out):
 @kernel
 def _torque(kind, x, c):
     if kind == DC:
-        return c[0] * x[0]
+        return armature_torque(x[0], c[0])
     if kind == AC:
         return motor_torque(x[0], x[1], x[2], x[3], c[25])
     return np.nan

@@ -126,13 +126,17 @@ class CreepController:
 
     def __init__(self, params: CreepControllerParameters | None = None):
         self.params = p = CreepControllerParameters() if params is None else params
-        self._law = (p.threshold, p.proportional_gain, p.integral_gain, p.restore_rate)
+        #: (threshold, proportional gain, integral gain, restore rate): the constants of
+        #: ``creep_control_law`` and ``held_samples`` in their order
+        self.law_constants = (p.threshold, p.proportional_gain, p.integral_gain, p.restore_rate)
         self.reset()
 
-    def reset(self) -> None:
-        """No cut pending."""
-        self.integral = 0.0
-        self.cut = 0.0
+    def reset(self, axles: int | None = None) -> None:
+        """No cut pending: one controller (floats), or a bank of ``axles`` (arrays)."""
+        if axles is None:
+            self.integral, self.cut = 0.0, 0.0
+        else:
+            self.integral, self.cut = np.zeros(axles), np.zeros(axles)
 
     def step(self, dt: float, creep: float, torque_request: float) -> float:
         """Advance one sample of length ``dt`` [s]; return the torque command [N m]."""
@@ -148,7 +152,7 @@ class CreepController:
                 self.integral, self.cut = (np.full(creep.shape, self.integral),
                                            np.full(creep.shape, self.cut))
         self.integral, self.cut = creep_control_law(creep, self.integral, self.cut, float(dt),
-                                                    *self._law)
+                                                    *self.law_constants)
         if np.ndim(self.cut) == 0:
             self.integral, self.cut = float(self.integral), float(self.cut)
             return float(torque_request * (1.0 - self.cut))

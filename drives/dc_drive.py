@@ -29,7 +29,7 @@ import numpy as np
 
 from drives._kernel import kernel
 from drives._parameters import Parameters, param
-from drives.base import TractionDrive, float_if_scalar
+from drives.base import PIGains, TractionDrive, float_if_scalar
 from drives.dc_motor import DCMotor, DCMotorParameters, armature_rate, back_emf
 
 
@@ -45,13 +45,8 @@ class DCDriveParameters(Parameters):
         "k_phi x 333.6 rad/s = 1711 V plus the armature drop", 0.0, 1e5)
 
 
-@dataclass(frozen=True)
-class CurrentRegulatorGains:
-    """PI gains: ``kp`` [V/A], ``ki`` [V/(A s)], back-calculation ``tracking_time`` [s]."""
-
-    kp: float
-    ki: float
-    tracking_time: float
+#: the armature loop's PI gains (``drives.base.PIGains``)
+CurrentRegulatorGains = PIGains
 
 
 def design_current_regulator(motor: DCMotorParameters, bandwidth: float) -> CurrentRegulatorGains:

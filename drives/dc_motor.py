@@ -95,6 +95,12 @@ def armature_rate(current, voltage, emf, resistance, inductance):
     return (voltage - resistance * current - emf) / inductance
 
 
+@kernel
+def armature_torque(current, flux_constant):
+    """Motor torque k_phi Ia [N m]."""
+    return flux_constant * current
+
+
 class DCMotor:
     """The armature circuit as a state-space block.
 
@@ -131,4 +137,4 @@ class DCMotor:
 
     def torque(self, x):
         """k_phi Ia [N m]; a float for x of shape (1,), shape (n,) for (1, n)."""
-        return self._k * x[0]
+        return armature_torque(x[0], self._k)

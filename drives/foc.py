@@ -44,7 +44,7 @@ import numpy as np
 
 from drives._kernel import kernel
 from drives._parameters import Parameters, param
-from drives.base import float_if_scalar
+from drives.base import PIGains, float_if_scalar
 from drives.induction_motor import InductionMotorParameters, rated_point
 from drives.inverter import SQRT3, voltage_limit
 
@@ -66,13 +66,8 @@ class FOCParameters(Parameters):
         "headroom for the current loops", 0.0, 1.0, closed=True)
 
 
-@dataclass(frozen=True)
-class FOCGains:
-    """PI gains of each current axis: ``kp`` [V/A], ``ki`` [V/(A s)], ``tracking_time`` [s]."""
-
-    kp: float
-    ki: float
-    tracking_time: float
+#: the PI gains of each FOC current axis (``drives.base.PIGains``)
+FOCGains = PIGains
 
 
 def design_current_loops(motor: InductionMotorParameters, bandwidth: float) -> FOCGains:

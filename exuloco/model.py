@@ -352,11 +352,16 @@ def _add_variable_load(mbs, marker, value, keep):
     return mbs.AddLoad(LoadCoordinate(markerNumber=marker, load=0.0, loadUserFunction=uf))
 
 
+def creep_stiffness(wheel_load, Q_ref: float, C_ref: float):
+    """Kalker's G a b c11 [N] at ``wheel_load`` [N] from its value ``C_ref`` at ``Q_ref``:
+    a, b ~ Q^(1/3) and a/b (so c11) fixed give Q^(2/3). Floats, arrays or Exudyn symbolic."""
+    return C_ref * (wheel_load * (1.0 / Q_ref)) ** (2.0 / 3.0)
+
+
 def _make_creep_uf(var, Q_ref: float, C_ref: float):
     Q, V = var["Q"], var["V"]
     kA, kS, mu0, A, B = var["kA"], var["kS"], var["mu0"], var["A"], var["B"]
-    # Kalker's G a b c11 of the current wheel load: a, b ~ Q^(1/3), a/b (so c11) fixed
-    C = C_ref * (Q * (1.0 / Q_ref)) ** (2.0 / 3.0)
+    C = creep_stiffness(Q, Q_ref, C_ref)  # of the current wheel load
 
     def creep_uf(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset,
                  velocityOffset, dynamicFrictionForce, staticFrictionOffsetForce,
@@ -795,7 +800,7 @@ def _quasi_static(model, V0, torque, q, v, tol=1e-9, max_iter=30):
     s0 = np.zeros(N_AXLES)
     for _ in range(3):
         F = (torque - J * a * (1 + s0) / R) / R
-        s = np.array([solve_creep(conds[i], N[i], F[i], Vc, C_ref * (N[i] / 2 / Q_ref) ** (2 / 3))
+        s = np.array([solve_creep(conds[i], N[i], F[i], Vc, creep_stiffness(N[i] / 2, Q_ref, C_ref))
                       for i in range(N_AXLES)])
         a = (np.sum(torque) / R - model.load_force) / (m_all + np.sum(J * (1 + s)) / R ** 2)
         s0 = s
@@ -855,7 +860,7 @@ def _quasi_static(model, V0, torque, q, v, tol=1e-9, max_iter=30):
         for i in range(N_AXLES):
             try:
                 solve_creep(conds[i], normal[i], (torque[i] - J * aa / R) / R, Vc,
-                            C_ref * (max(normal[i], 1.0) / 2 / Q_ref) ** (2 / 3))
+                            creep_stiffness(max(normal[i], 1.0) / 2, Q_ref, C_ref))
             except ValueError:
                 beyond.append(i)
         worst = int(np.argmax(np.abs(r)))
@@ -967,7 +972,7 @@ def _results(model, record) -> dict:
     V_lag = np.concatenate([V[:1], V[:-1]])
     Q = np.maximum(0.5 * N_lag, 5e-4)
     Q_ref, C_ref = model.creep_stiffness_ref
-    C = C_ref * (Q / Q_ref) ** (2.0 / 3.0)
+    C = creep_stiffness(Q, Q_ref, C_ref)
     x_axle = np.asarray(lay.axle_x)[None, :] + np.repeat(q[:, [3, 6]], 3, axis=1)
     # the few distinct conditions once, then gathered by index (not 5 x 6 getattr per row)
     distinct: dict = {}

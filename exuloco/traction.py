@@ -35,9 +35,8 @@ import math
 import numpy as np
 
 from drives import (TRACTIVE_EFFORT_RATE, ACDrive, CreepController, CreepControllerParameters,
-                    DCDrive, EnvelopeParameters, EnvelopeTable, RampLimiter, creep)
+                    DCDrive, EnvelopeParameters, EnvelopeTable, RampLimiter, compiled, creep)
 from drives.creep_control import held_samples
-from drives import compiled
 from drives.stepping import check_finite, euler_step, exponential_step, rk4_step
 from exuloco._fields import lookup
 from exuloco.parameters import LocomotiveParameters
@@ -144,9 +143,7 @@ class TractionChain:
         """Steady state at the start: the full request, no cut; returns wheel torques [N m]."""
         request = self._envelope_request(speed)
         self.ramp.reset(request)
-        self.controller.reset()
-        # one controller state per axle (the law runs on the bank, in place)
-        self.controller.integral, self.controller.cut = np.zeros(self.axles), np.zeros(self.axles)
+        self.controller.reset(self.axles)  # one state per axle: the law runs on the bank
         self.request = request
         self.command = np.full(self.axles, request)
         self.cut = np.zeros(self.axles)
@@ -174,7 +171,7 @@ class TractionChain:
         ctl = self.controller
         self.request = self.ramp.value = held_samples(
             samples, dt, np.ascontiguousarray(creeps, dtype=float), target, self.ramp.value,
-            self.ramp.rate, ctl.integral, ctl.cut, *ctl._law)
+            self.ramp.rate, ctl.integral, ctl.cut, *ctl.law_constants)
         self.cut = ctl.cut.copy()
         if self.slip_control == "common":  # one actuator: the worst axle's cut for all
             self.command = np.full(self.axles, self.request * (1.0 - float(self.cut.max())))
