@@ -296,7 +296,12 @@ class LocomotiveModel:
     _friction: Callable | None = field(default=None, repr=False)
     _torque_const: np.ndarray | None = field(default=None, repr=False)
     _torque_func: Callable | None = field(default=None, repr=False)
-    _state_c: tuple | None = field(default=None, repr=False)  # constants of the state formula
+    _state_c: tuple = field(init=False, repr=False)  # constants of the state formula
+
+    def __post_init__(self) -> None:
+        p, lay = self.params, self.layout
+        self._state_c = (p.wheel_radius, lay.wheel_centre_below_bogie, tuple(lay.axle_x),
+                         self.initial["contact_preload"], p.contact_stiffness, p.rail_damping)
 
     @property
     def n_coordinates(self) -> int:
@@ -310,11 +315,6 @@ class LocomotiveModel:
         """
         q = q.tolist() if hasattr(q, "tolist") else q
         v = v.tolist() if hasattr(v, "tolist") else v
-        if self._state_c is None:
-            p, lay = self.params, self.layout
-            self._state_c = (p.wheel_radius, lay.wheel_centre_below_bogie, tuple(lay.axle_x),
-                             self.initial["contact_preload"], p.contact_stiffness,
-                             p.rail_damping)
         R, e, (x1, x2, x3, x4, x5, x6), N0, kc, dc = self._state_c
         speed = v[0]
         vs = abs(speed) if abs(speed) > self.min_speed else self.min_speed
