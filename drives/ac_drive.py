@@ -30,47 +30,47 @@ import numpy as np
 
 from drives._kernel import kernel
 from drives.base import TractionDrive
-from drives.foc import FieldOrientedController, FOCParameters, control, integrator_rates
+from drives.foc import FieldOrientedController, FOCParameters, control, controller_rates
 from drives.induction_motor import InductionMotor, InductionMotorParameters, motor_rates
 from drives.inverter import Inverter, InverterParameters, limited_voltage, switched_voltage
 
 
 @kernel
-def ac_voltages(t, isd, isq, x_d, x_q, theta, vd_delayed, vq_delayed, held, control_c,
-                switching, switching_frequency, delay):
+def ac_voltages(t, isd, isq, x_d, x_q, theta, psi_est, fw, vd_delayed, vq_delayed, held,
+                control_c, switching, switching_frequency, delay):
     """(control terms, applied dq voltage [V]) of the FOC and the inverter: the delayed or the
     direct reference, limited to the voltage circle (averaged) or modulated (switching: the
     dq reference rotated to alpha-beta by the field angle, switched, rotated back)."""
-    i_d_ref, i_q_ref, _, w_r, slip_gain, ff_d, ff_q, limit, neg_limit, limit2, vdc = held
-    kp, sls = control_c[0], control_c[1]
-    terms = control(x_d, x_q, isd, isq, i_d_ref, i_q_ref, w_r, slip_gain, ff_d, ff_q, limit,
-                    neg_limit, limit2, kp, sls)
+    terms = control(x_d, x_q, psi_est, fw, isd, isq, held, control_c)
     vd, vq = terms[2]
     if delay > 0:
         vd, vq = vd_delayed + 0.0 * vd, vq_delayed + 0.0 * vq
     if switching:
         c, s = np.cos(theta), np.sin(theta)
-        va, vb = switched_voltage(t, c * vd - s * vq, s * vd + c * vq, vdc, switching_frequency)
+        va, vb = switched_voltage(t, c * vd - s * vq, s * vd + c * vq, held[6],
+                                  switching_frequency)
         return terms, (c * va + s * vb, c * vb - s * va)
-    return terms, limited_voltage(vd, vq, limit)
+    return terms, limited_voltage(vd, vq, held[3])
 
 
 @kernel
-def ac_rates(t, isd, isq, prd, prq, x_d, x_q, theta, vd_delayed, vq_delayed, held, motor_c,
-             control_c, switching, switching_frequency, delay):
-    """d/dt of the AC drive's nine states (motor four, controller three, inverter delay two;
+def ac_rates(t, isd, isq, prd, prq, x_d, x_q, theta, psi_est, fw, vd_delayed, vq_delayed, held,
+             motor_c, control_c, rate_c, switching, switching_frequency, delay):
+    """d/dt of the AC drive's eleven states (motor four, controller five, inverter delay two;
     the delay rates are 0 without a delay) for held input terms ``held``."""
-    terms, (vd, vq) = ac_voltages(t, isd, isq, x_d, x_q, theta, vd_delayed, vq_delayed, held,
-                                  control_c, switching, switching_frequency, delay)
-    (e_d, e_q), (ud, uq), (vd_ref, vq_ref), w_e = terms
+    terms, (vd, vq) = ac_voltages(t, isd, isq, x_d, x_q, theta, psi_est, fw, vd_delayed,
+                                  vq_delayed, held, control_c, switching, switching_frequency,
+                                  delay)
+    (e_d, e_q), (ud, uq), (vd_ref, vq_ref), w_e, _ = terms
     sls, kemf, kflux, rsig, ar, br = motor_c
-    did, diq, dpd, dpq = motor_rates(isd, isq, prd, prq, vd, vq, held[3], w_e, sls, kemf,
+    did, diq, dpd, dpq = motor_rates(isd, isq, prd, prq, vd, vq, held[2], w_e, sls, kemf,
                                      kflux, rsig, ar, br)
-    dxd, dxq = integrator_rates(e_d, e_q, ud, uq, vd_ref, vq_ref, control_c[2], control_c[3])
+    dxd, dxq, dpsi, dfw = controller_rates(e_d, e_q, ud, uq, vd_ref, vq_ref, isd, psi_est, fw,
+                                           held, rate_c)
     if delay > 0:
-        return (did, diq, dpd, dpq, dxd, dxq, w_e, (vd_ref - vd_delayed) / delay,
+        return (did, diq, dpd, dpq, dxd, dxq, w_e, dpsi, dfw, (vd_ref - vd_delayed) / delay,
                 (vq_ref - vq_delayed) / delay)
-    return did, diq, dpd, dpq, dxd, dxq, w_e, 0.0 * vd_ref, 0.0 * vq_ref
+    return did, diq, dpd, dpq, dxd, dxq, w_e, dpsi, dfw, 0.0 * vd_ref, 0.0 * vq_ref
 
 
 class ACDrive(TractionDrive):
@@ -84,8 +84,10 @@ class ACDrive(TractionDrive):
     inverter : InverterParameters, optional
 
     States: the motor's four (i_sd, i_sq [A], psi_rd, psi_rq [Wb], controller frame), the
-    controller's three (integrators [V], field angle [rad]) and, with an averaged inverter
-    delay > 0, the delayed voltages ``("inverter_voltage_d", "inverter_voltage_q")`` [V].
+    controller's five (integrators [V], field angle [rad], flux estimate and field-weakening
+    correction [Wb]) and, with an averaged inverter delay > 0, the delayed voltages
+    ``("inverter_voltage_d", "inverter_voltage_q")`` [V] (the current loops are then designed
+    for the delay, ``drives.foc.design_current_loops``).
     Inputs ``(torque_reference, motor_angular_speed, dc_link_voltage)``.
     """
 
@@ -96,34 +98,34 @@ class ACDrive(TractionDrive):
                  foc: FOCParameters | None = None, inverter: InverterParameters | None = None):
         self.motor = InductionMotor(motor)
         self.inverter = Inverter(fidelity, inverter)
-        self.controller = FieldOrientedController(self.motor.params, foc,
-                                                  self.inverter.params.dc_link_voltage)
         self.fidelity = fidelity
         self.nominal_dc_link_voltage = self.inverter.params.dc_link_voltage
         self._delay = self.inverter.params.delay if fidelity == "averaged" else 0.0
+        self.controller = FieldOrientedController(self.motor.params, foc,
+                                                  self.inverter.params.dc_link_voltage,
+                                                  delay=self._delay)
         self._switching = fidelity == "switching"
         self.autonomous = not self._switching
         names = self.motor.state_names + self.controller.state_names
         if self._delay > 0:
             names += ("inverter_voltage_d", "inverter_voltage_q")
         self.state_names = names
-        fc = self.controller
-        self._control_c = (fc._kp, fc._sls, fc._ki, fc._tt)
         self._fsw = self.inverter.params.switching_frequency
         self._kernel_c = self.kernel_constants()
 
     kernel_kind = 1  # drives.compiled.AC
 
     def kernel_constants(self) -> np.ndarray:
-        """The constants of ``input_terms`` (12), ``motor_rates`` (6), the controller (kp,
-        sigma Ls, ki, Tt), switching (1/0), carrier frequency [Hz], delay [s] and the torque
-        constant, in the order ``drives.compiled`` passes them."""
-        return np.array(self.controller.input_constants + self.motor.kernel_constants
-                        + self._control_c + (float(self._switching), self._fsw, self._delay,
-                                             self.motor._kt))
+        """The constants of ``input_terms`` (7), ``motor_rates`` (6), ``control`` (10),
+        ``controller_rates`` (8), switching (1/0), carrier frequency [Hz], delay [s] and the
+        torque constant, in the order ``drives.compiled`` passes them."""
+        fc = self.controller
+        return np.array(fc.input_constants + self.motor.kernel_constants + fc.control_constants
+                        + fc.rate_constants + (float(self._switching), self._fsw, self._delay,
+                                               self.motor._kt))
 
     def _delayed(self, x):
-        return (x[7], x[8]) if self._delay > 0 else (x[0], x[1])
+        return (x[9], x[10]) if self._delay > 0 else (x[0], x[1])
 
     def _linearizable(self) -> None:
         if self.fidelity != "averaged":
@@ -131,20 +133,23 @@ class ACDrive(TractionDrive):
                              "has no operating point)")
 
     def hold(self, u):
-        """The input-only terms (the controller's ``input_terms``: references, slip gain,
+        """The input-only terms (the controller's ``input_terms``: torque reference, flux
         feed-forward, voltage limit) for ``u = (torque_reference, motor_speed, V_dc)``."""
         return self.controller.input_terms(u[0], u[1], u[2])
 
     def _voltages(self, t, x, held):
         """(controller terms, applied dq voltage) for state x and held input terms."""
-        return ac_voltages(float(t), x[0], x[1], x[4], x[5], x[6], *self._delayed(x), held,
-                           self._control_c, self._switching, self._fsw, self._delay)
+        return ac_voltages(float(t), x[0], x[1], x[4], x[5], x[6], x[7], x[8], *self._delayed(x),
+                           held, self.controller.control_constants, self._switching, self._fsw,
+                           self._delay)
 
     def held_derivatives(self, t: float, x, held) -> np.ndarray:
         """``derivatives`` with the input terms ``held = hold(u)`` computed beforehand."""
-        rows = ac_rates(float(t), x[0], x[1], x[2], x[3], x[4], x[5], x[6], *self._delayed(x),
-                        held, self.motor.kernel_constants, self._control_c, self._switching,
-                        self._fsw, self._delay)
+        fc = self.controller
+        rows = ac_rates(float(t), x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8],
+                        *self._delayed(x), held, self.motor.kernel_constants,
+                        fc.control_constants, fc.rate_constants, self._switching, self._fsw,
+                        self._delay)
         return np.array(rows[:len(self.state_names)])
 
     def derivatives(self, t: float, x, u) -> np.ndarray:
@@ -159,6 +164,10 @@ class ACDrive(TractionDrive):
         control, (vd, vq) = self._voltages(t, x, self.hold(u))
         return np.array([self.torque(x), x[0], x[1], x[2], vd, vq, control[3]])
 
+    def protect(self, t: float, x) -> None:
+        """The inverter's over-current trip (``FieldOrientedController.check_current``)."""
+        self.controller.check_current(t, x[0], x[1])
+
     def torque(self, x):
         """Air-gap torque [N m] (shape (n,) for x of shape (n_states, n))."""
         return self.motor.torque(x)
@@ -172,8 +181,9 @@ class ACDrive(TractionDrive):
         vdc = self.nominal_dc_link_voltage if dc_link_voltage is None else dc_link_voltage
         xm, xc = self.controller.steady_state(torque, motor_speed)
         x = np.concatenate([xm, xc])
-        u = (torque, motor_speed, xm[0], xm[1], vdc)
-        (e_d, e_q), (ud, uq), (vd, vq), _ = self.controller._control(xc, u)
+        terms = self.controller.control(xc[0], xc[1], xc[3], xc[4], xm[0], xm[1],
+                                        self.controller.input_terms(torque, motor_speed, vdc))
+        (ud, uq), (vd, vq) = terms[1], terms[2]
         if (vd, vq) != (ud, uq):
             raise ValueError(f"steady state at {torque} N m and {motor_speed} rad/s needs "
                              f"{math.hypot(ud, uq):.0f} V phase peak, beyond the inverter's "

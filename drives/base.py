@@ -86,6 +86,10 @@ class TractionDrive:
                       dc_link_voltage: float | None = None) -> np.ndarray:
         raise NotImplementedError
 
+    def protect(self, t: float, x) -> None:
+        """Raise if the state ``x`` at time ``t`` trips the drive's protection (default: none;
+        the AC drive's inverter trips on over-current)."""
+
     def _linearizable(self) -> None:
         """Raise if this drive cannot be linearised (e.g. a switching inverter)."""
 

@@ -37,7 +37,7 @@ from drives.induction_motor import motor_torque
 DC, AC = 0, 1
 METHODS = {"rk4": 0, "euler": 1}
 #: held input terms per kind (the length of the drive's ``hold`` tuple)
-HELD_SIZE = {DC: 4, AC: 11}
+HELD_SIZE = {DC: 4, AC: 8}
 
 
 @kernel
@@ -47,9 +47,8 @@ def _hold(kind, u0, u1, u2, c, held):
         for i in range(4):
             held[i] = h[i]
     elif kind == AC:
-        h = input_terms(u0, u1, u2, c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9],
-                        c[10], c[11])
-        for i in range(11):
+        h = input_terms(u0, u1, u2, c[0], c[1], c[2], c[3], c[4], c[5], c[6])
+        for i in range(8):
             held[i] = h[i]
 
 
@@ -61,13 +60,14 @@ def _rates(kind, t, x, held, c, out):
         out[0] = r[0]
         out[1] = r[1]
     elif kind == AC:
-        delayed = c[24] > 0
-        r = ac_rates(t, x[0], x[1], x[2], x[3], x[4], x[5], x[6],
-                     x[7] if delayed else x[0], x[8] if delayed else x[1],
-                     (held[0], held[1], held[2], held[3], held[4], held[5], held[6], held[7],
-                      held[8], held[9], held[10]),
-                     (c[12], c[13], c[14], c[15], c[16], c[17]), (c[18], c[19], c[20], c[21]),
-                     c[22] > 0.5, c[23], c[24])
+        delayed = c[33] > 0
+        r = ac_rates(t, x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8],
+                     x[9] if delayed else x[0], x[10] if delayed else x[1],
+                     (held[0], held[1], held[2], held[3], held[4], held[5], held[6], held[7]),
+                     (c[7], c[8], c[9], c[10], c[11], c[12]),
+                     (c[13], c[14], c[15], c[16], c[17], c[18], c[19], c[20], c[21], c[22]),
+                     (c[23], c[24], c[25], c[26], c[27], c[28], c[29], c[30]),
+                     c[31] > 0.5, c[32], c[33])
         for i in range(x.shape[0]):
             out[i] = r[i]
 
@@ -77,7 +77,7 @@ def _torque(kind, x, c):
     if kind == DC:
         return armature_torque(x[0], c[0])
     if kind == AC:
-        return motor_torque(x[0], x[1], x[2], x[3], c[25])
+        return motor_torque(x[0], x[1], x[2], x[3], c[34])
     return np.nan
 
 

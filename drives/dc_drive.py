@@ -14,9 +14,10 @@ Example
 >>> import numpy as np
 >>> from drives import DCDrive
 >>> drive = DCDrive()
->>> x = drive.initial_state(4104.0, 130.4)
+>>> m = drive.motor.params          # the rated point: 8490 N m at the corner, 55.72 rad/s
+>>> x = drive.initial_state(m.rated_torque, m.rated_speed)
 >>> round(drive.torque(x))
-4104
+8490
 >>> drive.gains.kp, round(drive.gains.ki, 3)
 (0.12566370614359174, 3.77)
 """
@@ -42,7 +43,7 @@ class DCDriveParameters(Parameters):
         "6-pulse phase-controlled rectifier on a 60 Hz alternator", 0.0, 1e5)
     dc_link_voltage: float = param(
         1800.0, "V", "assumed: nominal converter voltage; with a fixed field, 115 km/h needs "
-        "k_phi x 333.6 rad/s = 1711 V plus the armature drop", 0.0, 1e5)
+        "k_phi x 332.9 rad/s = 1708 V plus the armature drop", 0.0, 1e5)
 
 
 #: the armature loop's PI gains (``drives.base.PIGains``)

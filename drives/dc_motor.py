@@ -4,24 +4,33 @@ Armature circuit and torque, SI units::
 
     L dIa/dt = Va - R Ia - k_phi omega_m          Te = k_phi Ia
 
-Parameter set (``DCMotorParameters()``, illustrative, self-consistent): rated point at the
-paper's scenario speed, 45 km/h = 130.4 rad/s (1245 rpm) at the motor (gear 90/17, wheels
-1.016 m), rated armature current 800 A, k_phi = 5.13 V s/rad, so
+Parameter set (``DCMotorParameters()``, illustrative; the paper's fixed-field model, kept as
+the reference against which the AC drive is compared). The flux constant k_phi = 5.13 V s/rad
+and the armature circuit are those of the reference model; the rating labels follow the
+envelope (``drives.envelope``) with the same rule as the induction motor
+(``drives.induction_motor``): the continuous rating covers the continuous effort up to the
+constant-power corner, 19.2 km/h = 55.72 rad/s at the motor (gear 90/17, wheels 1.016 m):
 
-* rated torque k_phi Ia = 4104 N m, rated power 535.2 kW (= 3207 kW / 6 axles);
-* rated back-EMF 669.0 V, armature drop 24 V, rated voltage 693.0 V, copper efficiency 96.5 %.
+* rated torque = the continuous effort's motor torque including the gear loss,
+  520 kN / 6 x 0.508 m / (90/17) / 0.98 = 8486 N m, so rated current 8486 / 5.13 = 1654 A,
+  used rounded up to 1655 A: k_phi Ia = 8490 N m, rated power 473.1 kW at 55.72 rad/s
+  (rail power 2780 kW / 6 / 0.98 = 472.8 kW, and the rounding);
+* rated back-EMF 285.8 V, armature drop 49.7 V (the reference model's 30 mOhm), rated
+  voltage 335.5 V, copper efficiency 85.2 % (the reference resistance was sized for an 800 A
+  rating: a machine built for 1655 A would have less; kept so the current loop is unchanged).
 
 With a fixed field the back-EMF is proportional to speed (no field weakening): 115 km/h is
-333.6 rad/s and 1711 V, so the converter must supply about 1.8 kV at top speed, and the 600 kN
-starting effort (9.6 kN m per motor) needs 1871 A, a short-time current (limit 2000 A).
+332.9 rad/s and 1708 V, so the converter must supply about 1.8 kV at top speed. The 600 kN
+starting effort needs 9596 N m per motor through the envelope's lossless gear (1870 A), 9791
+N m including the gear loss (1909 A): short-time currents within the 2000 A limit.
 
 Example
 -------
 >>> from drives.dc_motor import DCMotor, DCMotorParameters
 >>> p = DCMotorParameters()
 >>> round(p.rated_torque), round(p.rated_power / 1e3, 1), round(p.rated_voltage, 1)
-(4104, 535.2, 693.0)
->>> DCMotor(p).derivatives(0.0, [800.0], [p.rated_voltage, p.rated_speed])
+(8490, 473.1, 335.5)
+>>> DCMotor(p).derivatives(0.0, [1655.0], [p.rated_voltage, p.rated_speed])
 array([0.])
 """
 from __future__ import annotations
@@ -39,23 +48,28 @@ class DCMotorParameters(Parameters):
     """Fixed-field DC traction motor (one per axle), SI units."""
 
     armature_resistance: float = param(
-        0.030, "ohm", "assumed: armature + interpole + brush resistance giving a 24 V (3.5 %) "
-        "drop at rated current, typical of MW-class DC machines", 0.0, 10.0)
+        0.030, "ohm", "assumed: armature + interpole + brush resistance of the reference model "
+        "(a 24 V, 3.5 % drop at its earlier 800 A rating; 49.7 V at the 1655 A continuous "
+        "current), typical of MW-class DC machines", 0.0, 10.0)
     armature_inductance: float = param(
         1.0e-3, "H", "assumed: armature time constant L/R = 33 ms, inside the 10-100 ms "
         "textbook range for large DC machines", 0.0, 1.0)
     flux_constant: float = param(
-        5.13, "V s/rad", "assumed: k_phi = 535 kW / (800 A x 130.4 rad/s), fixed field "
-        "(MODEL.md section 4: Te = k_phi Ia)", 0.0, 100.0)
+        5.13, "V s/rad", "assumed: fixed field of the reference model (MODEL.md section 4: "
+        "Te = k_phi Ia, from an earlier 535 kW / 800 A / 130.4 rad/s rating); kept because its "
+        "back-EMF at 115 km/h, 5.13 x 332.9 rad/s = 1708 V, sets the 1.8 kV converter",
+        0.0, 100.0)
     rated_current: float = param(
-        800.0, "A", "assumed: continuous armature current of a 535 kW, ~700 V traction motor",
+        1655.0, "A", "derived: continuous effort's motor torque incl. gear loss, 520 kN / 6 x "
+        "0.508 m / (90/17) / 0.98 = 8486 N m, / k_phi 5.13 V s/rad = 1654 A, rounded up",
         0.0, 1e5)
     max_current: float = param(
-        2000.0, "A", "assumed: short-time limit above the 1871 A the 600 kN starting effort "
-        "needs (public data: starting TE 600 kN)", 0.0, 1e5)
+        2000.0, "A", "assumed: short-time limit above the 1909 A the 600 kN starting effort "
+        "needs incl. gear loss (1870 A through the envelope's lossless gear; public data: "
+        "starting TE 600 kN)", 0.0, 1e5)
     rated_speed: float = param(
-        130.4, "rad/s", "public data: 45 km/h on 1.016 m wheels with gear 90/17 is 1245 rpm "
-        "(MODEL.md section 4)", 0.0, 1e4)
+        55.72, "rad/s", "derived: the envelope's constant-power corner, 2780 kW / 520 kN = "
+        "5.346 m/s (19.2 km/h) on 1.016 m wheels with gear 90/17 (532 rpm)", 0.0, 1e4)
 
     def _check(self) -> None:
         if self.max_current < self.rated_current:

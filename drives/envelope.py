@@ -1,11 +1,17 @@
 """The notch traction envelope of the GT46C-ACe and the ramp limit on tractive-effort changes.
 
-Notch 8 (public data: starting effort 600 kN, continuous 520 kN, 3207 kW net traction
-power, 115 km/h), tractive effort TE(v) for the whole locomotive:
+Notch 8 (public data: starting effort 600 kN, continuous 520 kN, 3207 kW net traction power,
+3356 kW gross, 115 km/h). The 3207 kW is the diesel power delivered to the main alternator
+for traction, not power at the rail: the rail power is that times the transmission
+efficiency, the product of the stages alternator 0.965, rectifier 0.99, inverter 0.985,
+motor 0.94 and gear 0.98 (typical values, assumed: no public stage data exists for this
+locomotive), 0.867, so P = 3207 kW x 0.867 = 2780 kW. Tractive effort TE(v) for the whole
+locomotive:
 
 * 0 <= v <= 10 km/h: 600 kN (short-time starting effort; the 10 km/h is assumed);
-* 10 km/h to the corner speed v_c = P / 520 kN = 22.2 km/h: linear taper 600 -> 520 kN;
-* v_c to 115 km/h: constant power, TE = P / v (3207 kW at the rail);
+* 10 km/h to the corner speed v_c = P / 520 kN = 5.35 m/s = 19.2 km/h: linear taper
+  600 -> 520 kN;
+* v_c to 115 km/h: constant power, TE = P / v (2780 kW at the rail);
 * above 115 km/h: linear fade to zero over ``fade_speed`` (assumed 1 m/s, keeps TE continuous).
 
 Notch n (0-8, assumed scaling, stated here because no public notch table is used): the power
@@ -13,14 +19,19 @@ is ``(n/8)**notch_power_exponent`` (default 2) of the notch-8 power and the low-
 limit scales as n/8, so TE_n(v) = min((n/8) TE_8,low(v), (n/8)^2 P / v).
 
 Per axle: axle torque at the wheel = TE/6 x wheel radius (0.508 m); motor torque = axle
-torque / gear ratio (90/17, lossless gear assumed).
+torque / gear ratio (90/17). The mechanical model's gear is lossless: the gear loss is already
+counted in the rail power, so the motor torque asked of a drive here is the torque at the
+wheel referred through a lossless gear (the motors are rated for the torque including the
+gear loss, ``drives.induction_motor``). The DC and the AC drive share this envelope: both get
+the same rail-power request, so the AC-against-DC comparison isolates the drive dynamics
+(the DC drive's own converter losses are not modelled separately).
 
 Example
 -------
 >>> round(tractive_effort(0.0) / 1e3), round(tractive_effort(12.5) * 12.5 / 1e3)
-(600, 3207)
->>> round(axle_torque(12.5))
-21722
+(600, 2780)
+>>> round(EnvelopeParameters().transmission_efficiency, 4), round(axle_torque(12.5))
+(0.8669, 18830)
 >>> tractive_effort(5.0, notch=9)
 Traceback (most recent call last):
 ...
@@ -41,12 +52,32 @@ NOTCHES = tuple(range(9))
 
 @dataclass(frozen=True)
 class EnvelopeParameters(Parameters):
-    """Notch-8 envelope and per-axle conversion, SI units."""
+    """Notch-8 envelope, the transmission efficiency chain and per-axle conversion, SI units.
+
+    ``rail_power`` (a property) = ``net_traction_power`` x the five stage efficiencies.
+    """
 
     starting_tractive_effort: float = param(600e3, "N", PUBLIC + "starting tractive effort", 0.0, 1e7)
     continuous_tractive_effort: float = param(520e3, "N", PUBLIC + "continuous tractive effort",
                                               0.0, 1e7)
-    rail_power: float = param(3207e3, "W", PUBLIC + "net traction power (3356 kW gross)", 0.0, 1e8)
+    net_traction_power: float = param(
+        3207e3, "W", PUBLIC + "net traction power, the diesel power to the main alternator for "
+        "traction (3356 kW gross)", 0.0, 1e8)
+    alternator_efficiency: float = param(
+        0.965, "1", "assumed: MW-class traction alternator, typical 0.96-0.97 (no public stage "
+        "data for the GT46C-ACe)", 0.0, 1.0, high_open=False)
+    rectifier_efficiency: float = param(
+        0.99, "1", "assumed: diode bridge rectifier, typical 0.99 (no public stage data)",
+        0.0, 1.0, high_open=False)
+    inverter_efficiency: float = param(
+        0.985, "1", "assumed: IGBT traction inverter, typical 0.98-0.99 (no public stage data)",
+        0.0, 1.0, high_open=False)
+    motor_efficiency: float = param(
+        0.94, "1", "assumed: traction induction motor at rated load, typical 0.93-0.95 (no "
+        "public stage data)", 0.0, 1.0, high_open=False)
+    gear_efficiency: float = param(
+        0.98, "1", "assumed: single-reduction spur gear, typical 0.97-0.985 (no public stage "
+        "data)", 0.0, 1.0, high_open=False)
     max_speed: float = param(115 / 3.6, "m/s", PUBLIC + "maximum speed 115 km/h", 0.0, 200.0)
     starting_effort_speed: float = param(
         10 / 3.6, "m/s", "assumed: the starting effort is a short-time rating held to 10 km/h, "
@@ -70,8 +101,19 @@ class EnvelopeParameters(Parameters):
                              f"speed rail_power/continuous_tractive_effort = {self.corner_speed:.3f} m/s")
 
     @property
+    def transmission_efficiency(self) -> float:
+        """Net traction power to rail: alternator x rectifier x inverter x motor x gear [1]."""
+        return (self.alternator_efficiency * self.rectifier_efficiency * self.inverter_efficiency
+                * self.motor_efficiency * self.gear_efficiency)
+
+    @property
+    def rail_power(self) -> float:
+        """Power at the rail, net_traction_power x transmission_efficiency [W] (2780 kW)."""
+        return self.net_traction_power * self.transmission_efficiency
+
+    @property
     def corner_speed(self) -> float:
-        """Start of the constant-power range, rail_power / continuous effort [m/s]."""
+        """Start of the constant-power range, rail_power / continuous effort [m/s] (5.35)."""
         return self.rail_power / self.continuous_tractive_effort
 
 
@@ -119,7 +161,8 @@ def axle_torque(speed, notch: int = 8, params: EnvelopeParameters | None = None)
 
 
 def motor_torque(speed, notch: int = 8, params: EnvelopeParameters | None = None):
-    """Torque request per traction motor, axle torque / gear ratio [N m] (lossless gear)."""
+    """Torque request per traction motor, axle torque / gear ratio [N m] (lossless gear: the
+    gear loss is in the rail power, see the module docstring)."""
     p = EnvelopeParameters() if params is None else params
     return axle_torque(speed, notch, p) / p.gear_ratio
 

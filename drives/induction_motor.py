@@ -14,21 +14,47 @@ w_r = p w_m the electrical rotor speed. The steady-state per-phase equivalent ci
 is Rs + j Xls in series with j Xm parallel to (Rr/s + j Xlr).
 
 Parameter set (``InductionMotorParameters()``): ILLUSTRATIVE, not the Siemens 1TB2630 (no
-public equivalent-circuit data exists). 4 poles, 2000 V line, 42 Hz rated, chosen so the
-equivalent circuit gives 535 kW at the paper's 45 km/h (about 1245 rpm). Per unit of the rated
-impedance V_ph / I_rated = 6.40 ohm: Rs = Rr = 0.0098, Xls = Xlr = 0.098, Xm = 2.93 (MODEL.md
-section 4 textbook ranges). The equivalent circuit gives at the rated point: torque 4094 N m,
-1248 rpm, slip 0.95 %, current 180.5 A rms, power factor 0.874, efficiency 97.9 % (copper
-losses only), breakdown torque 11.0 kN m = 2.69 x rated at slip 5.1 %; rotor flux 5.84 Wb (peak).
+public equivalent-circuit data exists). Design rule: the continuous rating covers the
+envelope's continuous effort (``drives.envelope``, 520 kN up to the constant-power corner):
+
+* base (rated) speed = the motor speed at the corner, v_c / 0.508 m x 90/17 = 5.346 m/s ->
+  55.72 rad/s (532 rpm);
+* rated torque = the continuous effort's motor torque including the gear loss,
+  520 kN / 6 x 0.508 m / (90/17) / 0.98 = 8486 N m, so rated power = 8486 N m x 55.72 rad/s
+  = rail power 2780 kW / 6 / 0.98 = 472.8 kW;
+* 4 poles; per unit of the rated impedance Z_base = V_ph / I_rated: Rs = Rr = 0.0098,
+  Xls = Xlr = 0.098, Xm = 2.93 at rated frequency (MODEL.md section 4 textbook ranges), the
+  per-unit machine of the earlier 535 kW / 42 Hz set; and its 2000 V / 42 Hz = 47.62 V/Hz,
+  so the inverter's full voltage (95 % of a 3000 V DC link's linear range, 2015 V line rms)
+  is reached at 42.3 Hz, about 46 km/h, and field weakening runs from there to 115 km/h.
+
+With the per-unit circuit fixed, the slip where the current is 1 p.u. is fixed too (0.952 %),
+so the frequency follows from the base speed, f = p w_b / (2 pi (1 - s)) = 17.905 Hz (used
+rounded: 17.9 Hz, rated speed 0.03 % below the corner, torque 0.03 % above the need), the
+voltage from the V/Hz, 47.62 V/Hz x 17.9 Hz = 852.4 V line rms, and Z_base = 1.3150 ohm from
+rated_power (solved numerically, scipy brentq on V_ph / I_rated = Z_base; values rounded to 4
+significant figures). This is the earlier set (535 kW at 45 km/h, 42 Hz, 2000 V; 0.0625 ohm,
+2.37 mH, 71.0 mH) scaled by k_v = k_f = 17.9/42 in voltage and frequency and k_z = 0.206 in
+impedance (R' = k_z R, L' = k_z L / k_f; power scales as k_v^2 / k_z at the same slip).
+
+The equivalent circuit gives at the rated point: torque 8488 N m, 55.70 rad/s (531.9 rpm),
+slip 0.95 %, current 374.3 A rms (529.3 A peak), power factor 0.874, efficiency 97.9 %
+(copper losses only), breakdown torque 22.7 kN m = 2.68 x rated at slip 5.08 %; rotor flux
+5.84 Wb (peak), rotor time constant Lr/Rr = 2.75 s. In field weakening at 115 km/h (332.9
+rad/s, at the 2015 V limit, 106.1 Hz) the breakdown torque is 3.76 kN m, 2.65 x the
+constant-power torque 472.8 kW / 332.9 rad/s = 1420 N m. The 600 kN starting effort (9791 N m
+per motor including the gear loss) at rated flux needs i_d = 170 A, i_q = 578 A: 603 A
+stator current peak (1.14 x rated), a short-time overload for the controller's current
+limit (``FOCParameters.max_current``; about 750 A peak, 1.25 x that need, leaves headroom).
 
 Example
 -------
 >>> from drives.induction_motor import InductionMotorParameters, rated_point
 >>> r = rated_point(InductionMotorParameters())
 >>> round(r.torque), round(100 * r.slip, 2), round(r.current, 1), round(r.power_factor, 3)
-(4094, 0.95, 180.5, 0.874)
->>> round(r.breakdown_torque / r.torque, 2)
-2.69
+(8488, 0.95, 374.3, 0.874)
+>>> round(r.breakdown_torque / r.torque, 2), round(InductionMotorParameters().rotor_time_constant, 2)
+(2.68, 2.75)
 """
 from __future__ import annotations
 
@@ -51,27 +77,31 @@ class InductionMotorParameters(Parameters):
     pole_pairs: int = param(2, "1", ILLUSTRATIVE + "4 poles, usual for traction (MODEL.md 4)",
                             1, 6, closed=True)
     stator_resistance: float = param(
-        0.0625, "ohm", ILLUSTRATIVE + "0.0098 p.u. (textbook 0.005-0.02)", 0.0, 100.0)
+        0.01289, "ohm", ILLUSTRATIVE + "0.0098 p.u. of Z_base = 492.1 V / 374.3 A = 1.315 ohm "
+        "(textbook 0.005-0.02)", 0.0, 100.0)
     rotor_resistance: float = param(
-        0.0625, "ohm", ILLUSTRATIVE + "0.0098 p.u., referred to the stator (textbook 0.005-0.02)",
-        0.0, 100.0)
+        0.01289, "ohm", ILLUSTRATIVE + "0.0098 p.u., referred to the stator (textbook "
+        "0.005-0.02)", 0.0, 100.0)
     stator_leakage_inductance: float = param(
-        2.37e-3, "H", ILLUSTRATIVE + "Xls = 0.625 ohm at 42 Hz = 0.098 p.u. (textbook 0.08-0.15)",
-        0.0, 1.0)
+        1.146e-3, "H", ILLUSTRATIVE + "Xls = 0.1289 ohm at 17.9 Hz = 0.098 p.u. (textbook "
+        "0.08-0.15)", 0.0, 1.0)
     rotor_leakage_inductance: float = param(
-        2.37e-3, "H", ILLUSTRATIVE + "Xlr = 0.625 ohm at 42 Hz = 0.098 p.u. (textbook 0.08-0.15)",
-        0.0, 1.0)
+        1.146e-3, "H", ILLUSTRATIVE + "Xlr = 0.1289 ohm at 17.9 Hz = 0.098 p.u. (textbook "
+        "0.08-0.15)", 0.0, 1.0)
     magnetizing_inductance: float = param(
-        71.0e-3, "H", ILLUSTRATIVE + "Xm = 18.7 ohm at 42 Hz = 2.93 p.u. (textbook 2.5-4)",
+        34.26e-3, "H", ILLUSTRATIVE + "Xm = 3.853 ohm at 17.9 Hz = 2.93 p.u. (textbook 2.5-4)",
         0.0, 10.0)
     rated_voltage: float = param(
-        2000.0, "V", ILLUSTRATIVE + "line-to-line rms; inside a 3000 V DC link's SVPWM linear "
-        "range (1633 V phase peak < 3000/sqrt(3) = 1732 V)", 0.0, 1e5)
+        852.4, "V", ILLUSTRATIVE + "line-to-line rms, 2000 V / 42 Hz = 47.62 V/Hz x 17.9 Hz: "
+        "full inverter voltage (95 % of the 3000 V DC link's SVPWM linear range, 2015 V) at "
+        "42.3 Hz, about 46 km/h; field weakening above", 0.0, 1e5)
     rated_frequency: float = param(
-        42.0, "Hz", ILLUSTRATIVE + "synchronous 1260 rpm, just above 45 km/h = 1245 rpm", 0.0, 1e3)
+        17.9, "Hz", "derived: synchronous speed 56.23 rad/s, which at the 0.95 % rated slip is "
+        "the envelope corner's motor speed 55.72 rad/s (532 rpm, 19.2 km/h)", 0.0, 1e3)
     rated_power: float = param(
-        535e3, "W", "public data: 3207 kW net traction / 6 motors (GT46C-ACe, 1TB2630 ~535 kW)",
-        0.0, 1e8)
+        472.8e3, "W", "derived: continuous effort's motor torque incl. gear loss, 520 kN / 6 x "
+        "0.508 m / (90/17) / 0.98 = 8486 N m, at the corner's motor speed 55.72 rad/s = rail "
+        "power 2780 kW / 6 motors / gear efficiency 0.98 (drives.envelope)", 0.0, 1e8)
 
     def _check(self) -> None:
         if int(self.pole_pairs) != self.pole_pairs:
@@ -160,7 +190,7 @@ def steady_state(p: InductionMotorParameters, slip, voltage: float | None = None
     -------
     >>> s = steady_state(InductionMotorParameters(), 0.02)
     >>> round(float(s.torque)), round(float(s.mechanical_power / s.air_gap_power), 2)
-    (7615, 0.98)
+    (15738, 0.98)
     """
     vph, we = _supply(p, voltage, frequency)
     s = np.asarray(slip, dtype=float)
@@ -184,7 +214,7 @@ def equivalent_circuit_torque(p: InductionMotorParameters, slip, voltage: float 
     Example
     -------
     >>> round(float(equivalent_circuit_torque(InductionMotorParameters(), 0.01)))
-    4295
+    8875
     """
     return steady_state(p, slip, voltage, frequency).torque
 
@@ -197,7 +227,7 @@ def breakdown(p: InductionMotorParameters, voltage: float | None = None,
     -------
     >>> torque, slip = breakdown(InductionMotorParameters())
     >>> round(torque), round(slip, 4)
-    (10997, 0.0507)
+    (22740, 0.0508)
     """
     vph, we = _supply(p, voltage, frequency)
     zm = 1j * we * p.magnetizing_inductance
@@ -218,7 +248,7 @@ def rated_point(p: InductionMotorParameters) -> RatedPoint:
     -------
     >>> r = rated_point(InductionMotorParameters())
     >>> round(r.speed * 30 / 3.14159265), round(r.efficiency, 3), round(r.rotor_flux, 2)
-    (1248, 0.979, 5.84)
+    (532, 0.979, 5.84)
     """
     t_bd, s_bd = breakdown(p)
     power = lambda s: float(steady_state(p, s).mechanical_power) - p.rated_power

@@ -36,9 +36,13 @@ Accuracy: worst torque error over the outer-step grid against RK4 at 1 us (volta
 cases) or 5 us on the same held inputs, in % of the scale (the torque step; 1000 N m for the
 running case); "step": torque-reference step at constant speed (DC 1000 -> 4000 N m at
 130.4 rad/s, AC 2000 -> 4000 N m at 50 rad/s); "limit": the same reaching the voltage limit
-(DC 200 -> 1000 A at 300 rad/s on 1600 V; AC 2000 -> 4094 N m at 130.7 rad/s); "running":
-5 Hz torque reference and a speed ramp, held per step; steady running at constant speed and
-torque is a fixed point of both schemes (error 0 and 1e-13 %)::
+(DC 200 -> 1000 A at 300 rad/s on 1600 V; AC 2000 -> 4094 N m at 130.7 rad/s, the earlier
+motor's rated point); "running": 5 Hz torque reference and a speed ramp, held per step; steady
+running at constant speed and torque is a fixed point of both schemes (error 0 and 1e-13 %).
+Measured with the earlier 535 kW / 42 Hz induction-motor set; the present one (472.8 kW at
+17.9 Hz, ``drives.induction_motor``) has the same per-unit circuit and current-loop poles
+but half the leakage inductance (twice the PWM current ripple): the AC rows and the switching
+figures below are to be re-measured with ``benchmarks/bench_drive_batch.py``::
 
     outer step            1 ms                          2 ms
     scheme       step     limit    running     step     limit    running

@@ -108,7 +108,7 @@ def running_model(params=None, speed: float = 12.5, notch: int = 8, friction="dr
     -------
     >>> m = running_model(speed=12.5)
     >>> round(float(m.initial["torque"][0]))          # N m per axle at the wheel
-    21722
+    18830
     """
     from drives.envelope import axle_torque
     torque = float(axle_torque(speed, notch))
@@ -337,9 +337,13 @@ def damped_modes(lin: dict, rigid_tolerance: float = RIGID_TOLERANCE) -> list[di
     out = []
     for j in np.argsort(np.abs(lam)):
         eig = complex(lam[j])
-        if eig.imag < 0 and abs(eig.imag) > 1e-9 * max(abs(eig), 1.0):
-            continue
         wn = abs(eig)
+        if wn < rigid_tolerance:
+            # rigid: a (near-)zero eigenvalue, each its own mode and reported real (round-off
+            # can split a double zero into a +-1e-7 i pair)
+            eig = complex(eig.real, 0.0)
+        elif eig.imag < 0 and abs(eig.imag) > 1e-9 * max(wn, 1.0):
+            continue  # one of each conjugate pair
         phi = vecs[:n, j]
         if np.max(np.abs(phi)) < 1e-12 * np.max(np.abs(vecs[:, j])):
             phi = vecs[n:, j]  # a pure-velocity vector (rigid)

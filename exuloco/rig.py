@@ -48,9 +48,9 @@ stability limit (2.78), and halving the step changes the creep and torque by les
 (tested; measured 1e-8 in creep). The switching inverter needs a step of 1/100 of its carrier
 period, which ``substeps`` then defaults to.
 
-Wet rail at notch 8 (45 km/h, 42.8 kN per axle): at the static axle load neither wet set
-makes the creep reach the 4 % threshold (the paper's Table 3 set carries it at 0.3 %,
-Polach's at 2.2 %). On the most-unloaded axle (``LEADING_AXLE_LOAD_TRANSFER``) Polach's wet
+Wet rail at notch 8 (45 km/h, 37.1 kN per axle): at the static axle load neither wet set
+makes the creep reach the 4 % threshold (the paper's Table 3 set carries it at 0.25 %,
+Polach's at 1.2 %). On the most-unloaded axle (``LEADING_AXLE_LOAD_TRANSFER``) Polach's wet
 set cannot carry the request and the controller holds the creep at 4 %; see
 ``docs/reports/controllers/controller_report.md``.
 
@@ -59,7 +59,7 @@ Example
 >>> from exuloco.rig import run_rig
 >>> r = run_rig("dc", friction="dry", duration=0.2)
 >>> round(float(r.creep[-1]) * 100, 2), round(float(r.tangential_force[-1]) / 1e3, 1)
-(0.24, 43.0)
+(0.2, 37.4)
 >>> run_rig("dc", friction="dry", duration=-1.0)
 Traceback (most recent call last):
 ...
@@ -89,11 +89,13 @@ AXLES = 6  # Co-Co: the rig is one of six equal axles
 
 #: Load lost by the leading axle of each bogie under notch-8 traction [N]. Source: this
 #: repository's 21-DOF model (``exuloco.model``, quasi-static start at 45 km/h, notch 8, preset
-#: load): axle 1 loses 74.7 kN and axle 4 (leading axle of the rear bogie) 82.6 kN, the bogie
-#: pitch moment 3 F (e + R) over the axle spacing plus the body-level shift; the rounded mean
-#: is used. (MODEL.md section 7's planning prototype gave about 53 kN.) The rig at
+#: load; the envelope of 2780 kW at the rail, ``drives.envelope``): axle 1 loses 64.5 kN and
+#: axle 4 (leading axle of the rear bogie) 71.4 kN, the bogie pitch moment 3 F (e + R) over the
+#: axle spacing plus the body-level shift; the rounded mean is used (it was 78 kN, 74.7 and
+#: 82.6 kN, when the envelope took the 3207 kW net traction power as rail power). (MODEL.md
+#: section 7's planning prototype gave about 53 kN.) The rig at
 #: ``static_axle_load - LEADING_AXLE_LOAD_TRANSFER`` stands for that most-unloaded axle.
-LEADING_AXLE_LOAD_TRANSFER = 78e3
+LEADING_AXLE_LOAD_TRANSFER = 68e3
 
 
 class RigDivergence(RuntimeError):
@@ -511,7 +513,7 @@ def run_rig(drive: str | TractionDrive = "dc", friction="dry", duration: float =
     -------
     >>> r = run_rig("ac", friction=[(0.0, "dry"), (0.1, "wet")], duration=0.2)
     >>> [str(c) for c in r.condition[[0, -1]]], round(float(r.motor_torque[0]))
-    (['dry', 'wet'], 4103)
+    (['dry', 'wet'], 3557)
     """
     p = LocomotiveParameters() if params is None else params
     _check_number("duration", duration, "s", low=0.0)

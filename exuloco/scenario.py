@@ -28,6 +28,7 @@ import math
 from dataclasses import dataclass, field
 
 from contact import CONDITIONS
+from drives.envelope import tractive_effort
 from exuloco._fields import lookup
 
 KMH = 1 / 3.6  # m/s per km/h
@@ -222,13 +223,15 @@ def schedule_from_dict(data: dict) -> TimeSchedule | TrackSchedule:
     raise ValueError(f"friction schedule kind must be 'time' or 'track', got {kind!r}")
 
 
-#: The presets' train resistance [N]: 90 % of the notch-8 tractive effort at 45 km/h. The
-#: paper gives 480 kN, "90 % of its maximum traction effort", and says both "constant speed"
-#: and "accelerates from 45 to 90 km/h": at 45 km/h the 3.2 MW envelope gives 256.6 kN, so
-#: 480 kN would decelerate the train by 0.05 m/s^2. Reading the 90 % at the running speed keeps
-#: the speed nearly constant (+0.3 m/s in 50 s on dry rail), which is what the paper's
-#: statistics assume (see docs/STUDY.md).
-PRESET_LOAD_FORCE = 0.9 * 3207e3 / (45 * KMH)
+#: The presets' train resistance [N]: 90 % of the notch-8 tractive effort at 45 km/h, read
+#: from the envelope (``drives.envelope``) so it follows the ratings: 200.2 kN. The paper gives
+#: 480 kN, "90 % of its maximum traction effort", and says both "constant speed" and
+#: "accelerates from 45 to 90 km/h": at 45 km/h the envelope (2780 kW at the rail, the
+#: 3207 kW net traction power through the transmission) gives 222.4 kN, so 480 kN would
+#: decelerate the 4634 t train by 0.06 m/s^2. Reading the 90 % at the running speed keeps the
+#: speed nearly constant (the 10 % surplus, 22 kN, is about +0.25 m/s in 50 s at the full
+#: envelope), which is what the paper's statistics assume (see docs/STUDY.md).
+PRESET_LOAD_FORCE = 0.9 * tractive_effort(45 * KMH, 8)
 
 
 def _presets() -> dict[str, Scenario]:

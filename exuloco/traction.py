@@ -26,7 +26,7 @@ Example
 >>> chain = TractionChain("dc", axles=2, notch=8)
 >>> torque = chain.start(speed=12.5, angular_speed=np.full(2, 12.5 / 0.508))
 >>> bool(np.allclose(torque, torque[0])), round(float(torque[0]))
-(True, 21722)
+(True, 18830)
 """
 from __future__ import annotations
 
@@ -203,6 +203,7 @@ class TractionChain:
             x, mean_torque = self._step(self.drive, self.t, self.x, u, h, n, average_torque=True)
         if not math.isfinite(float(x.sum())):  # a NaN or inf anywhere; then name it
             check_finite(self.drive, t_end, x)
+        self.drive.protect(t_end, x)  # the inverter's over-current trip stops the run
         self.x, self.t = x, t_end
         self.torque = self._gear * mean_torque
         return self.torque

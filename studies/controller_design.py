@@ -42,7 +42,9 @@ import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
 from contact import condition as friction_condition
-from drives import ACDrive, CreepControllerParameters, DCDrive, InverterParameters
+from drives import (ACDrive, CreepControllerParameters, DCDrive, EnvelopeParameters,
+                    InverterParameters)
+from drives import motor_torque as envelope_motor_torque
 from exuloco import LocomotiveParameters
 from exuloco.rig import LEADING_AXLE_LOAD_TRANSFER, Rig, make_drive, rig_setup
 
@@ -186,11 +188,46 @@ def current_loop(drive: str, delay: float = 0.0) -> LoopAnalysis:
     return analyse(label, pi * plant, plant)
 
 
+def study_point() -> tuple[float, float]:
+    """(motor torque [N m], motor speed [rad/s]) of the notch-8 request at the study speed
+    (45 km/h): the operating point of the drive analyses."""
+    p = LocomotiveParameters()
+    envelope = EnvelopeParameters(wheel_radius=p.wheel_radius, gear_ratio=p.gear_ratio)
+    return (float(envelope_motor_torque(SPEED, 8, envelope)),
+            SPEED / p.wheel_radius * p.gear_ratio)
+
+
+def ac_current_closed_loop(electrical_speed: float):
+    """q-reference -> q-current of the FOC current loops at ``electrical_speed`` w_e [rad/s]:
+    the cross terms are fed forward from the references, so the loop keeps the rotation of its
+    error (``drives.foc``): sigma Ls i_d' = PI(e_d) - R_sigma i_d - w_e sigma Ls e_q,
+    sigma Ls i_q' = PI(e_q) - R_sigma i_q + w_e sigma Ls e_d. A 2-axis state space (currents,
+    integrators) built here from the gains, independent of the drive's code.
+
+    Example
+    -------
+    >>> round(float(ac_current_closed_loop(0.0).dcgain()), 6)
+    1.0
+    """
+    d = ACDrive()
+    m, g = d.motor.params, d.controller.gains
+    sls = m.leakage_factor * m.stator_inductance
+    r = g.ki / d.controller.current_bandwidth
+    w = electrical_speed
+    # states (i_d, i_q, x_d, x_q); inputs (i_d*, i_q*); e = i* - i
+    a = np.array([[-(g.kp + r) / sls, w, 1 / sls, 0.0],
+                  [-w, -(g.kp + r) / sls, 0.0, 1 / sls],
+                  [-g.ki, 0.0, 0.0, 0.0],
+                  [0.0, -g.ki, 0.0, 0.0]])
+    b = np.array([[g.kp / sls, -w], [w, g.kp / sls], [g.ki, 0.0], [0.0, g.ki]])
+    return control.ss(a, b[:, 1:], [[0.0, 1.0, 0.0, 0.0]], [[0.0]])
+
+
 def drive_torque_response(drive: str):
-    """Closed-loop torque_reference -> torque of the drive's own ``linearize`` at its rated
-    point (4104 N m, 130.4 rad/s), field angle removed: the full model the loops stand for."""
+    """Closed-loop torque_reference -> torque of the drive's own ``linearize`` at the study
+    point (``study_point``), field angle removed: the full model the loops stand for."""
     d = make_drive(drive)
-    lin = d.linearize(4104.0, 130.4)
+    lin = d.linearize(*study_point())
     keep = [j for j, name in enumerate(lin.state_labels) if name != "field_angle"]
     a, b, c = (np.asarray(lin.A), np.asarray(lin.B), np.asarray(lin.C))
     it = list(lin.output_labels).index("torque")

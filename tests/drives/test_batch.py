@@ -70,10 +70,10 @@ def test_drive_batch_equals_scalar_columns(name):
         assert np.sum(np.abs(current_ref) == limit) > 10    # current limit active
     else:
         held = drive.hold(u)
-        control = drive.controller.control(x[4], x[5], x[0], x[1], held)
+        control = drive.controller.control(x[4], x[5], x[7], x[8], x[0], x[1], held)
         (ud, uq), (vd, vq) = control[1], control[2]
-        i_q_ref = held[1]
-        i_q_max = np.sqrt(drive.controller.params.max_current ** 2 - held[0] ** 2)
+        i_d_ref, i_q_ref, _ = control[4]
+        i_q_max = np.sqrt(drive.controller.params.max_current ** 2 - i_d_ref ** 2)
         assert np.sum(vd != ud) > 10 and np.sum((vd == ud) & (vq != uq)) > 10
         assert np.sum((vd == ud) & (vq == uq)) > 10
         assert np.sum(np.isclose(np.abs(i_q_ref), i_q_max, rtol=1e-12)) > 10
@@ -111,7 +111,8 @@ def test_components_batch_equals_scalar_columns():
     _assert_columns(im.outputs(0.0, x, u), lambda j: im.outputs(0.0, x[:, j], u[:, j]), n)
     # controller, including field weakening, current limit and voltage limit
     foc = FieldOrientedController()
-    x = np.array([rng.uniform(-500, 500, n), rng.uniform(-500, 500, n), rng.uniform(0, 50, n)])
+    x = np.array([rng.uniform(-500, 500, n), rng.uniform(-500, 500, n), rng.uniform(0, 50, n),
+                  rng.uniform(0, 7, n), rng.uniform(-3, 0, n)])
     u = np.array([rng.uniform(-20000, 20000, n), rng.uniform(-400, 400, n),
                   rng.uniform(0, 200, n), rng.uniform(-600, 600, n), rng.uniform(500, 3500, n)])
     _assert_columns(foc.derivatives(0.0, x, u), lambda j: foc.derivatives(0.0, x[:, j], u[:, j]), n)
@@ -235,15 +236,18 @@ def test_ac_drive_under_rk4_step_settles_to_the_torque_reference():
     drive = ACDrive()
     speeds = np.array([5.0, 40.0, 80.0, 100.0, 120.0, 130.7])
     start = np.array([9000.0, 1000.0, -2000.0, 3000.0, 4000.0, 2000.0])
-    refs = np.array([6000.0, 5000.0, 3000.0, -3000.0, 2000.0, 4094.0])
+    refs = np.array([6000.0, 5000.0, 3000.0, -3000.0, 2000.0, 3600.0])
     x = np.column_stack([drive.initial_state(t, w) for t, w in zip(start, speeds)])
     u = np.array([refs, speeds, np.full(6, drive.nominal_dc_link_voltage)])
     x_exp = x.copy()
-    for k in range(60):  # 60 ms at 1 ms steps: ~40 current-loop time constants
+    # 250 ms at 1 ms steps: the current loops settle in ms; the cross-coupling that the
+    # reference feed-forward leaves and the flux loop settle with their slow poles near
+    # -10 1/s (test_ac_drive's linearisation): 1e-3 of the step at 100 ms, 1.5e-4 at 250 ms
+    for k in range(250):
         x = rk4_step(drive, k * 1e-3, x, u, 1e-3)
         x_exp = exponential_step(drive, k * 1e-3, x_exp, u, 1e-3)
-    assert np.allclose(drive.torque(x), refs, rtol=1e-4)
-    assert np.allclose(drive.torque(x_exp), refs, rtol=1e-4)
+    assert np.allclose(drive.torque(x), refs, rtol=2.5e-4)
+    assert np.allclose(drive.torque(x_exp), refs, rtol=2.5e-4)
     # the flux stayed oriented: psi_q ~ 0, psi_d at the reference
     assert np.all(np.abs(x[3]) < 1e-3 * np.abs(x[2]))
 
@@ -265,8 +269,10 @@ def switching_mean_torques(stepper, steps: int, substeps: int) -> np.ndarray:
 
 
 def test_switching_drive_under_rk4_step_delivers_the_mean_torque():
-    means = switching_mean_torques(rk4_step, 30, 100)  # 30 ms of 10 us RK4 sub-steps
-    assert np.allclose(np.mean(means[10:], axis=0), SWITCHING_REFS, rtol=0.01)
+    # 150 ms of 10 us RK4 sub-steps: the mean over many beats of the carrier with the stator
+    # frequency (ratios 26-52 here)
+    means = switching_mean_torques(rk4_step, 150, 100)
+    assert np.allclose(np.mean(means[10:], axis=0), SWITCHING_REFS, rtol=0.015)
 
 
 def test_one_axle_and_the_batch_agree_and_average_torque():
@@ -320,5 +326,5 @@ def test_euler_step_is_first_order_and_delivers_the_switching_mean_torque():
     errors = [np.abs(euler_step(drive, 0.0, x0, u, 2e-3, n) - exact).max() for n in (20, 40, 80)]
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert np.all(np.abs(orders - 1.0) < 0.1), orders
-    means = switching_mean_torques(euler_step, 20, 200)  # 20 ms of 5 us Euler sub-steps
-    assert np.allclose(np.mean(means[8:], axis=0), SWITCHING_REFS, rtol=0.01)
+    means = switching_mean_torques(euler_step, 150, 200)  # 150 ms of 5 us Euler sub-steps
+    assert np.allclose(np.mean(means[10:], axis=0), SWITCHING_REFS, rtol=0.015)

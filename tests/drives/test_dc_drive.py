@@ -46,7 +46,8 @@ def test_closed_loop_bandwidth_from_linearization():
     assert WC / (2 * math.pi) == pytest.approx(20.0)
 
 
-@pytest.mark.parametrize("current, speed", [(800.0, 130.4), (1871.0, 20.0), (200.0, 300.0)])
+@pytest.mark.parametrize("current, speed", [(800.0, 130.4), (1655.0, 55.72), (1909.0, 20.0),
+                                            (200.0, 300.0)])
 def test_torque_equals_kphi_ia_and_power_balances(current, speed):
     torque = M.flux_constant * current
     x = DRIVE.initial_state(torque, speed)
@@ -89,13 +90,28 @@ def test_initial_state_beyond_voltage_raises():
 
 
 def test_rated_point_is_self_consistent():
-    # 535 kW per axle at 45 km/h: 12.5 m/s / 0.508 m x 90/17 = 130.3 rad/s
-    assert 12.5 / 0.508 * 90 / 17 == pytest.approx(M.rated_speed, abs=0.2)
-    assert M.rated_power == pytest.approx(3207e3 / 6, rel=0.002)
+    # the rating follows the envelope (by hand): rail power 3207 kW x the five stage
+    # efficiencies, corner = rail power / 520 kN, motor speed there through 90/17 on 0.508 m
+    rail_power = 3207e3 * 0.965 * 0.99 * 0.985 * 0.94 * 0.98
+    corner_motor_speed = rail_power / 520e3 / 0.508 * 90 / 17       # 55.72 rad/s
+    continuous_torque = 520e3 / 6 * 0.508 / (90 / 17) / 0.98        # 8486 N m incl. gear loss
+    assert M.rated_speed == pytest.approx(corner_motor_speed, rel=1e-3)
+    assert M.rated_torque >= continuous_torque
+    assert M.rated_torque == pytest.approx(continuous_torque, rel=1e-3)
+    assert M.rated_power == pytest.approx(rail_power / 6 / 0.98, rel=2e-3)
     assert M.rated_voltage == pytest.approx(M.armature_resistance * M.rated_current
                                             + M.flux_constant * M.rated_speed)
-    # the 600 kN starting effort fits the current limit
-    assert 600e3 / 6 * 0.508 / (90 / 17) / M.flux_constant < M.max_current
+    # the 600 kN starting effort fits the current limit, with the gear loss too
+    assert 600e3 / 6 * 0.508 / (90 / 17) / 0.98 / M.flux_constant < M.max_current
     # the fixed field reaches 115 km/h within the nominal converter voltage
     assert M.flux_constant * 115 / 3.6 / 0.508 * 90 / 17 < DRIVE.nominal_dc_link_voltage
     assert DCMotorParameters().time_constant == pytest.approx(1 / 30)
+
+
+def test_rated_point_is_an_equilibrium_of_the_drive():
+    x = DRIVE.initial_state(M.rated_torque, M.rated_speed)
+    u = np.array([M.rated_torque, M.rated_speed, DRIVE.nominal_dc_link_voltage])
+    assert np.allclose(DRIVE.derivatives(0.0, x, u), 0.0, atol=1e-9)
+    out = dict(zip(DRIVE.output_names, DRIVE.outputs(0.0, x, u)))
+    assert out["armature_current"] == pytest.approx(M.rated_current, rel=1e-12)
+    assert out["armature_voltage"] == pytest.approx(M.rated_voltage, rel=1e-9)

@@ -75,7 +75,7 @@ def test_same_creep_logic_drives_both_drives_with_zero_order_hold():
         assert abs(torque[-1] - cmd[-1]) < 0.02 * request, name
 
 
-@pytest.mark.parametrize("speed_kmh", [0.5, 10.0, 22.2, 45.0, 70.0, 100.0, 115.0])
+@pytest.mark.parametrize("speed_kmh", [0.5, 10.0, 19.2, 45.0, 70.0, 100.0, 115.0])  # 19.2: corner
 def test_notch8_envelope_fits_both_drives(drive, speed_kmh):
     """Each drive delivers the notch-8 motor torque in steady state at every speed up to 115 km/h
     within its current and voltage limits (initial_state raises beyond the voltage)."""

@@ -74,5 +74,6 @@ def test_every_parameter_has_unit_and_source(cls):
     for row in rows:
         assert row["unit"]
         source = row["source"]
-        assert source.startswith(("public data", "paper", "assumed: ", "illustrative: ")), row
+        assert source.startswith(("public data", "paper", "assumed: ", "illustrative: ",
+                                  "derived: ")), row
         assert len(source) > 20, row  # an assumption says why

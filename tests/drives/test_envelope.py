@@ -7,6 +7,9 @@ from drives import (TRACTIVE_EFFORT_RATE, EnvelopeParameters, RampLimiter, axle_
 
 P = EnvelopeParameters()
 KMH = 1 / 3.6
+# power at the rail, by hand: the 3207 kW net traction power (to the main alternator) through
+# alternator, rectifier, inverter, motor and gear (typical efficiencies, drives/envelope.py)
+RAIL_POWER = 3207e3 * 0.965 * 0.99 * 0.985 * 0.94 * 0.98   # 2780 kW
 
 
 def test_starting_effort_at_standstill():
@@ -18,11 +21,15 @@ def test_continuous_region_at_most_520_kN_and_constant_power():
     v = np.linspace(P.corner_speed, 115 * KMH, 200)
     te = tractive_effort(v)
     assert np.all(te <= 520e3 * (1 + 1e-12))
-    assert np.allclose(te * v, 3207e3, rtol=1e-9)  # ~3.2 MW at the rail
-    assert P.corner_speed == pytest.approx(3207e3 / 520e3)
+    assert np.allclose(te * v, RAIL_POWER, rtol=1e-9)  # ~2.78 MW at the rail
+    assert P.rail_power == pytest.approx(RAIL_POWER, rel=1e-12)
+    assert P.corner_speed == pytest.approx(RAIL_POWER / 520e3)
+    assert P.corner_speed / KMH == pytest.approx(19.25, abs=0.01)
+    # at the corner the taper and the constant power meet at the continuous effort
+    assert tractive_effort(P.corner_speed) == pytest.approx(520e3, rel=1e-12)
     # nowhere does the envelope exceed the rail power
     v_all = np.linspace(0.01, 40.0, 4000)
-    assert np.all(tractive_effort(v_all) * v_all <= 3207e3 * (1 + 1e-12))
+    assert np.all(tractive_effort(v_all) * v_all <= RAIL_POWER * (1 + 1e-12))
 
 
 @pytest.mark.parametrize("notch", range(9))
@@ -40,18 +47,19 @@ def test_notches_are_ordered_and_scale_as_documented():
     assert np.all(np.diff(efforts, axis=0) >= -1e-9)
     # at 45 km/h every notch is in its constant-power range: power ~ (n/8)^2
     for n in range(1, 9):
-        assert tractive_effort(12.5, n) * 12.5 == pytest.approx(3207e3 * (n / 8) ** 2)
+        assert tractive_effort(12.5, n) * 12.5 == pytest.approx(RAIL_POWER * (n / 8) ** 2)
     assert tractive_effort(0.0, 4) == pytest.approx(300e3)
 
 
 def test_above_max_speed_no_traction():
     assert tractive_effort(115 * KMH + P.fade_speed + 0.01) == 0.0
-    assert tractive_effort(115 * KMH) == pytest.approx(3207e3 / (115 * KMH))
+    assert tractive_effort(115 * KMH) == pytest.approx(RAIL_POWER / (115 * KMH))
 
 
 def test_axle_and_motor_torque():
-    # 45 km/h: TE 256.6 kN, per axle 42.8 kN at 0.508 m; motor side through 90/17
-    assert axle_torque(12.5) == pytest.approx(3207e3 / 12.5 / 6 * 0.508)
+    # 45 km/h: TE 222.4 kN, per axle 37.1 kN at 0.508 m; motor side through 90/17 (lossless:
+    # the gear loss is inside the rail power)
+    assert axle_torque(12.5) == pytest.approx(RAIL_POWER / 12.5 / 6 * 0.508)
     assert motor_torque(12.5) == pytest.approx(axle_torque(12.5) * 17 / 90)
     assert axle_torque(0.0) == pytest.approx(600e3 / 6 * 0.508)
 
@@ -88,3 +96,22 @@ def test_envelope_table_interpolates_the_formula():
     assert np.max(np.abs(got - exact)[power] / exact[power]) < 1e-7
     assert table(-12.5) == table(12.5)
     assert table(p.max_speed + p.fade_speed + 5.0) == 0.0
+
+
+def test_rail_power_follows_the_stage_efficiencies():
+    # a lossless transmission gives the net traction power at the rail
+    lossless = P.replace(alternator_efficiency=1.0, rectifier_efficiency=1.0,
+                         inverter_efficiency=1.0, motor_efficiency=1.0, gear_efficiency=1.0)
+    assert lossless.rail_power == 3207e3
+    assert P.transmission_efficiency == pytest.approx(0.8669, abs=1e-4)
+    # one stage changed: the rail power and the corner scale with it
+    better = P.replace(motor_efficiency=0.95)
+    assert better.rail_power == pytest.approx(RAIL_POWER * 0.95 / 0.94)
+    assert tractive_effort(20.0, params=better) == pytest.approx(RAIL_POWER * 0.95 / 0.94 / 20.0)
+
+
+def test_starting_effort_speed_must_stay_below_the_corner():
+    with pytest.raises(ValueError, match="starting_effort_speed"):
+        EnvelopeParameters(starting_effort_speed=20 * KMH)   # corner is 19.2 km/h
+    with pytest.raises(ValueError, match="starting_effort_speed"):
+        EnvelopeParameters(net_traction_power=1400e3)       # corner 2.33 m/s < 10 km/h

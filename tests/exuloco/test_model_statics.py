@@ -6,7 +6,7 @@ from exuloco import LocomotiveParameters
 from exuloco.model import build_locomotive, run
 
 P = LocomotiveParameters()
-TORQUE = 24e3   # N m per axle at the wheel: the 3.2 MW envelope at 45 km/h (MODEL.md section 7)
+TORQUE = 24e3   # N m per axle at the wheel, above the envelope's 18.8 kN m at 45 km/h (MODEL.md 7)
 SPEED = 12.5    # m/s, 45 km/h
 
 

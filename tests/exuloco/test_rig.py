@@ -80,7 +80,16 @@ def test_wet_to_dry_recovers_traction_without_macroslip(wet_dry):
     r = wet_dry
     start = r.t < 1.0
     assert np.allclose(r.creep[start], r.threshold, atol=2e-4)  # quasi-static start held at 4 %
-    assert r.cut[0] > 0.1
+    # held by a cut: Polach-wet carries at 4 % only part of the notch-8 request. By hand, the
+    # spin balance G T = R F + J (1 + s) a / R with the train's a = (F - load/6) / (mass/6)
+    # (decelerating: the paper's 480 kN load): cut = 1 - T / T_request, 0.09 at 151 kN
+    carried = float(2 * polach_force(LEADING_LOAD / 2, r.threshold, r.speed[0], "polach-wet",
+                                     patch_of(LEADING_LOAD)))
+    accel = (carried - P.load_force / 6) / ((P.total_mass + P.load_mass) / 6)
+    held = (P.wheel_radius * carried
+            + P.wheelset_spin_inertia * (1 + r.threshold) * accel / P.wheel_radius) / P.gear_ratio
+    assert r.cut[0] == pytest.approx(1 - held / r.torque_request[0], abs=1e-3)
+    assert r.cut[0] > 0.05
     after = r.t >= 1.0
     assert r.creep[after].max() < r.threshold + 1e-3           # never above 4.1 %
     assert r.creep[r.t >= 1.5].max() < 0.01                    # back to dry micro-slip
@@ -96,7 +105,7 @@ def test_wet_to_dry_recovers_traction_without_macroslip(wet_dry):
 def test_paper_wet_set_never_reaches_the_threshold():
     """Table 3's wet set carries the notch-8 request at well under 1 % creep (its kS = 0.75
     keeps adhesion high at small creep): the controller never acts. Polach's wet set at the
-    static load needs about 2 %."""
+    static load needs about 1.2 %."""
     paper = run_rig("dc", friction=[(0.0, "dry"), (0.5, "wet")], duration=2.5)
     assert paper.creep.max() < 0.01 and paper.cut.max() == 0.0
     # steady creep on the paper's wet rail is where 2 x Polach equals the request
@@ -168,8 +177,9 @@ def test_step_halving_changes_creep_and_torque_little():
 
 
 def test_switching_inverter_runs_with_ripple():
-    avg = run_rig("ac", friction="dry", duration=0.02)
-    sw = run_rig("ac", friction="dry", duration=0.02, fidelity="switching")
+    # 60 ms: many beats of the 1 kHz carrier with the 42 Hz stator frequency
+    avg = run_rig("ac", friction="dry", duration=0.06)
+    sw = run_rig("ac", friction="dry", duration=0.06, fidelity="switching")
     assert sw.step == pytest.approx(1e-5)
     assert sw.motor_torque[5:].mean() == pytest.approx(avg.motor_torque[5:].mean(), rel=0.02)
     assert sw.motor_torque.std() > 10 * avg.motor_torque.std()
@@ -221,7 +231,10 @@ def test_linearisation_equals_jacobian_of_the_rig(drive):
     jac = np.array([(rig.derivatives(0.0, y0 + e, u0, cond) - rig.derivatives(0.0, y0 - e, u0, cond))
                     / (2 * hj) for e, hj in zip(np.diag(h), h)]).T
     keep = [rig.state_names.index(n) for n in sys.state_labels]
-    assert np.allclose(sys.A, jac[np.ix_(keep, keep)], rtol=1e-5, atol=1e-6)
+    # zero entries (e.g. the back-EMF the FOC feeds forward exactly) are round-off in both:
+    # an absolute tolerance of 1e-10 of the largest entry (1e5 /s in the current rows)
+    scale = np.max(np.abs(jac))
+    assert np.allclose(sys.A, jac[np.ix_(keep, keep)], rtol=1e-5, atol=1e-10 * scale)
 
 
 @pytest.mark.parametrize("cond, creep_value, unstable", [

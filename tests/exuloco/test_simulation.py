@@ -119,9 +119,11 @@ def test_bad_input_is_refused_before_the_run():
         simulate(SHORT_WET, drive="dc", fidelity="switching")
     with pytest.raises(ValueError, match="output_step"):
         simulate(SHORT_WET, output_step=1.5e-3)
-    # notch 8 at 30 km/h asks 64 kN per axle; the unloaded leading axles (1, 4) carry less
+    # notch 8 at 25 km/h asks 2780 kW / 6.94 m/s / 6 = 67 kN per axle; the unloaded leading
+    # axles (1, 4) carry less
+    assert tractive_effort(25 / 3.6) / 6 == pytest.approx(2780e3 / (25 / 3.6) / 6, rel=1e-4)
     with pytest.raises(ValueError, match=r"exceeds the adhesion of axles 1, 4 "):
-        simulate(SHORT_WET.replace(initial_speed=30 / 3.6))
+        simulate(SHORT_WET.replace(initial_speed=25 / 3.6))
 
 
 def test_divergence_names_time_axle_quantity_and_writes_nothing(tmp_path):
@@ -161,7 +163,9 @@ def test_common_slip_control_cuts_every_axle(wet_dc):
     np.testing.assert_allclose(command, command[:, :1].repeat(6, axis=1), rtol=1e-12)
     per_axle = wet_dc["tangential_force"][wet_dc.window(2.0, 4.0)].sum(axis=1).mean()
     shared = common["tangential_force"][m].sum(axis=1).mean()
-    assert shared < 0.95 * per_axle
+    # 5 % less with the envelope's 2.78 MW at the rail (13 % when it took 3.2 MW: the smaller
+    # request needs a smaller cut on the limiting axle, and that cut is what all axles share)
+    assert shared < 0.97 * per_axle
     # the limiting axle settles towards the threshold (the shared cut settles more slowly);
     # the others run far below it
     assert common["creep"][common.window(1.0, 4.0)].max() < 0.04 + 0.01

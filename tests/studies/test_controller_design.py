@@ -10,9 +10,9 @@ import pytest
 import studies.controller_design as design
 from drives import ACDrive, CreepController, DCDrive
 from studies.controller_design import (AC_INVERTER_DELAY, DC_CONVERTER_DELAY, DRIVES, SPEED,
-                                       creep_controller_tf, creep_loop, creep_plant,
-                                       current_loop, drive_torque_response, make_rig,
-                                       operating_points)
+                                       ac_current_closed_loop, creep_controller_tf, creep_loop,
+                                       creep_plant, current_loop, drive_torque_response,
+                                       make_rig, operating_points, study_point)
 
 
 @pytest.fixture(scope="module")
@@ -45,7 +45,13 @@ def test_current_loops_as_simulated_are_first_order(drive, bandwidth):
 def test_current_loop_model_is_the_drives_own_torque_response(drive):
     """The PI x plant closed loop equals torque_reference -> torque of the drive's linearize."""
     t = np.linspace(0.0, 0.05, 501)
-    _, model = control.step_response(current_loop(drive).closed_loop, t)
+    closed = current_loop(drive).closed_loop
+    if drive == "ac":  # the loop keeps the rotation w_e of its error (reference feed-forward)
+        torque, speed = study_point()
+        d = ACDrive()
+        w_e = d.outputs(0.0, d.initial_state(torque, speed), [torque, speed, 3000.0])[6]
+        closed = ac_current_closed_loop(w_e)
+    _, model = control.step_response(closed, t)
     _, full = control.step_response(drive_torque_response(drive), t)
     full = np.ravel(full) / np.ravel(full)[-1]
     assert np.max(np.abs(np.ravel(model) - full)) < 0.02

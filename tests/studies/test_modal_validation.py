@@ -46,7 +46,10 @@ def test_cli_json_schema(capsys):
         assert {"label", "paper_hz", "model_hz"} <= set(row)
     op = data["operating_point"]
     assert op["speed_kmh"] == 45.0 and op["params"] == "gt46ace" and op["damped"] is True
-    assert len(op["torque"]) == 6 and op["torque"][0] == pytest.approx(21722, rel=1e-3)
+    # the notch-8 envelope at 45 km/h per axle at the wheel: 3207 kW net traction power through
+    # the transmission (0.965 x 0.99 x 0.985 x 0.94 x 0.98) at 12.5 m/s, / 6 axles x 0.508 m
+    wheel_torque = 3207e3 * 0.965 * 0.99 * 0.985 * 0.94 * 0.98 / 12.5 / 6 * 0.508   # 18830 N m
+    assert len(op["torque"]) == 6 and op["torque"][0] == pytest.approx(wheel_torque, rel=1e-3)
     horizontal = {r["label"]: r["model_hz"] for r in data["paper_table2"]}["bogie 1 horizontal"]
     assert horizontal == pytest.approx(1.77, rel=0.03)
 
