@@ -27,6 +27,17 @@ spin and its bogie (slope of the creep law / vehicle speed): at speed it is stro
 make every wheelset roll with its bogie in the bogie modes and leaves six fast real (overdamped)
 "wheelset spin/creep" modes.
 
+Labels count kinetic energy in slip coordinates (:func:`label_shares`): each wheelset's spin
+angle is replaced by its slip displacement u = x_wc + R phi (wheel-centre travel plus rolled
+arc; zero while the wheel rolls without slip). The spin a wheel needs to roll along with its
+bogie is then counted with the bogie motion that carries it (its J/R^2 adds to the bogie's
+longitudinal mass, which is what brings the bogie horizontal mode from 2.3 Hz at rest to 1.7 Hz
+running), and "spin/creep" gets only the energy of the wheel turning relative to rolling. In
+Exudyn's own coordinates the running bogie horizontal modes split their energy about equally
+between the spin coordinates (rolling) and bogie x, a near tie that the operating point decides
+(0.462 spin against 0.455 bogie x at 18.8 kN m per axle); in slip coordinates the same modes are
+82 % bogie x and under 1 % slip. ``energy_shares`` stay in Exudyn's coordinates.
+
 Example
 -------
 >>> from exuloco.model import build_locomotive
@@ -85,7 +96,22 @@ def linearize(model: LocomotiveModel) -> dict:
         for o in model.objects["contact"]:
             mbs.SetObjectParameter(o, "springForceUserFunction", uf)
     return {"M": np.asarray(M), "K": np.asarray(K), "D": np.asarray(D),
-            "labels": model.dof_labels}
+            "labels": model.dof_labels, "slip": slip_matrix(model)}
+
+
+def slip_matrix(model: LocomotiveModel) -> np.ndarray:
+    """(6 x n) S with S v = v_x + R phi' per axle = -(slip velocity) [m/s] for ODE2 velocities v.
+
+    The creep connectors' kinematics (:mod:`exuloco.model`): wheel-centre speed v_x = bogie x' +
+    e bogie pitch' (e: wheel centre below the bogie mass centre) plus the rim speed R phi' of the
+    spin (negative rolling forward). Applied to displacements it gives the slip displacement u.
+    """
+    R, e = model.params.wheel_radius, model.layout.wheel_centre_below_bogie
+    S = np.zeros((N_AXLES, model.n_coordinates))
+    for i in range(N_AXLES):
+        b = BOGIE[i // 3].start
+        S[i, b], S[i, b + 2], S[i, WHEEL_SPIN.start + i] = 1.0, e, R
+    return S
 
 
 def running_model(params=None, speed: float = 12.5, notch: int = 8, friction="dry",
@@ -153,10 +179,11 @@ def linearize_running(model: LocomotiveModel, *, position_step: float = 1e-7,
     Returns
     -------
     dict with ``M``, ``K``, ``D`` (22 x 22, SI), ``B`` (22 x 7: generalised force per unit
-    input, inputs ``INPUT_NAMES``), ``labels``, ``K_exudyn``/``D_exudyn`` (before completion),
-    ``check`` (largest relative column gap between Exudyn and the finite differences outside
-    the completed columns, for K and D) and ``operating_point`` (speed [m/s], torque [N m],
-    creep [1], normal force [N], acceleration [m/s^2], params name).
+    input, inputs ``INPUT_NAMES``), ``labels``, ``slip`` (:func:`slip_matrix`),
+    ``K_exudyn``/``D_exudyn`` (before completion), ``check`` (largest relative column gap
+    between Exudyn and the finite differences outside the completed columns, for K and D) and
+    ``operating_point`` (speed [m/s], torque [N m], creep [1], normal force [N], acceleration
+    [m/s^2], params name).
 
     Example
     -------
@@ -177,7 +204,8 @@ def linearize_running(model: LocomotiveModel, *, position_step: float = 1e-7,
     D[:, FD_COLUMNS["D"]] = D_fd[:, FD_COLUMNS["D"]]
     state = model.state_from_coordinates(0.0, q0, v0)
     return {"M": lin["M"], "K": K, "D": D, "B": input_matrix(model), "labels": lin["labels"],
-            "input_names": INPUT_NAMES, "K_exudyn": lin["K"], "D_exudyn": lin["D"],
+            "slip": lin["slip"], "input_names": INPUT_NAMES, "K_exudyn": lin["K"],
+            "D_exudyn": lin["D"],
             "check": {"K": _column_gap(lin["K"], K_fd, FD_COLUMNS["K"]),
                       "D": _column_gap(lin["D"], D_fd, FD_COLUMNS["D"])},
             "operating_point": {"speed": state.speed, "torque": model.initial["torque"].copy(),
@@ -262,7 +290,13 @@ def _group(name: str) -> str:
 
 
 def _mode_label(phi: np.ndarray, share: np.ndarray) -> str:
-    """Name a mode by the DOF group holding most of its kinetic energy (phi may be complex)."""
+    """Name a mode by the DOF group holding most of its kinetic energy (phi may be complex).
+
+    ``share`` is per coordinate, normally from :func:`label_shares` (slip coordinates: a
+    "wheelsets spin/creep" share there is slip, not rolling). One bogie when the other has less
+    than 0.2 of its share, else "bogies ... in phase / in antiphase"; one wheelset when it holds
+    more than half the group's share.
+    """
     groups: dict[str, float] = {}
     for i, name in enumerate(DOF_LABELS[:len(share)]):
         g = _group(name)
@@ -289,25 +323,58 @@ def _energy_shares(phi, M):
     return share / np.sum(share)
 
 
+def label_shares(phi: np.ndarray, M: np.ndarray, slip: np.ndarray | None) -> np.ndarray:
+    """Kinetic-energy shares per coordinate in slip coordinates, the ones the labels use.
+
+    The coordinates are Exudyn's with spin angle i replaced by the slip displacement
+    u_i = (slip @ q)_i = x_wc,i + R phi_i: q' = Q q, M' = Q^-T M Q^-1, share_k =
+    |Re(conj(q'_k) (M' q')_k)| / sum. The energy is the same; what changes is whose it is.
+
+    Why: creep ties each wheel to rolling at the bogie modes' frequencies, so a bogie moving
+    longitudinally turns its wheels along (phi = -x_wc / R). That spin is part of the bogie's
+    motion (its J/R^2 per axle adds to the bogie's longitudinal mass and lowers the mode), and
+    counting it against the bogie in Exudyn's coordinates makes the running bogie horizontal
+    modes a near tie between "bogie x" and "wheelset spin". In slip coordinates a rolling wheel
+    has u = 0 and its whole J phi'^2 / 2 goes with the wheel centre (bogie x and pitch); the
+    spin/creep share is only the wheel turning relative to rolling (the creep motion), and a
+    wheel that does not turn (phi = 0, e.g. every non-rigid mode at rest) leaves the shares
+    exactly those of Exudyn's coordinates. No threshold is involved.
+
+    ``slip`` None (a hand-built linearisation without :func:`slip_matrix`): Exudyn's
+    coordinates.
+    """
+    if slip is None:
+        return _energy_shares(phi, M)
+    n = len(M)
+    Q = np.eye(n)
+    Q[WHEEL_SPIN] = slip
+    Qinv = np.linalg.inv(Q)
+    return _energy_shares(Q @ phi, Qinv.T @ M @ Qinv)
+
+
 def modes(model: LocomotiveModel, lin: dict | None = None) -> list[dict]:
     """Undamped modes from (M, K) of :func:`linearize`, sorted by frequency.
 
-    Each entry: ``frequency`` [Hz], ``label`` (the DOF group with most kinetic energy: car body
-    vertical/pitch/longitudinal, bogie(s) horizontal/vertical/pitch, wheelsets vertical,
-    wheelset spin/creep, train), ``shares`` (the four largest kinetic-energy shares by DOF) and
-    ``energy_shares`` (all of them, in DOF order) and ``vector``. Rigid modes (train
-    translation, free wheel spins at rest) have frequency ~0.
+    Each entry: ``frequency`` [Hz], ``label`` (the DOF group with most kinetic energy in slip
+    coordinates, :func:`label_shares`: car body vertical/pitch/longitudinal, bogie(s)
+    horizontal/vertical/pitch, wheelsets vertical, wheelset spin/creep, train), ``shares`` (the
+    four largest kinetic-energy shares by DOF, Exudyn's coordinates) and ``energy_shares`` (all
+    of them, in DOF order) and ``vector``. Rigid modes (train translation, free wheel spins at
+    rest) have frequency ~0.
     """
     from scipy.linalg import eigh
     lin = lin or linearize(model)
     M, K = lin["M"], 0.5 * (lin["K"] + lin["K"].T)
+    slip = lin.get("slip")
+    if slip is None and model is not None:
+        slip = slip_matrix(model)
     w2, vecs = eigh(K, M)
     out = []
     for j in range(len(w2)):
         phi = vecs[:, j]
         share = _energy_shares(phi, M)
         out.append({"frequency": math.sqrt(max(w2[j], 0.0)) / (2 * math.pi),
-                    "label": _mode_label(phi, share),
+                    "label": _mode_label(phi, label_shares(phi, M, slip)),
                     "shares": {DOF_LABELS[i]: float(share[i]) for i in np.argsort(-share)[:4]},
                     "energy_shares": share, "vector": phi})
     return out
@@ -328,8 +395,14 @@ def damped_modes(lin: dict, rigid_tolerance: float = RIGID_TOLERANCE) -> list[di
     corner frequency), ``damped_frequency`` [Hz], ``damping_ratio`` [1] (-Re / |eigenvalue|),
     ``kind`` ("oscillatory", "overdamped", "rigid" or "unstable"), ``label`` (``rigid: ...`` for
     rigid modes; their damping ratio is reported as 0), ``shares`` (four largest kinetic-energy
-    shares by DOF), ``energy_shares`` (all, in DOF order) and ``vector`` (the complex
-    displacement shape, largest entry 1).
+    shares by DOF), ``energy_shares`` (all, in DOF order; both in Exudyn's coordinates) and
+    ``vector`` (the complex displacement shape, largest entry 1).
+
+    The label is the DOF group with most kinetic energy in slip coordinates
+    (:func:`label_shares`, with ``lin["slip"]``; Exudyn's coordinates when it is missing): a
+    wheel rolling with its bogie counts with the bogie, so the running bogie horizontal modes
+    are "bogie N horizontal" (Table 2's name) and "spin/creep" means the wheel turning relative
+    to rolling.
     """
     A, _ = first_order_matrices(lin)
     n = len(lin["M"])
@@ -349,9 +422,10 @@ def damped_modes(lin: dict, rigid_tolerance: float = RIGID_TOLERANCE) -> list[di
             phi = vecs[n:, j]  # a pure-velocity vector (rigid)
         phi = phi / phi[np.argmax(np.abs(phi))]
         share = _energy_shares(phi, lin["M"])
-        label = _mode_label(phi, share)
+        by_slip = label_shares(phi, lin["M"], lin.get("slip"))
+        label = _mode_label(phi, by_slip)
         if wn < rigid_tolerance:
-            kind, label = "rigid", _rigid_label(share)
+            kind, label = "rigid", _rigid_label(by_slip)
         elif eig.real > 0:
             kind = "unstable"
         elif abs(eig.imag) <= 1e-9 * wn:

@@ -203,11 +203,16 @@ class LocomotiveParameters:
 
 #: name of the set identified from the paper's Table 2 (studies/modal_validation.py)
 TABLE2_SET = "gt46ace-table2"
-TABLE2_SOURCE = "identified: least squares to paper Table 2, studies/modal_validation.py"
+TABLE2_SOURCE = ("identified: least squares to paper Table 2 at 45 km/h, notch 8 (2780 kW at the "
+                 "rail), dry, studies/modal_validation.py")
 #: output of ``studies.modal_validation.identify_table2_parameters()`` (running point 45 km/h,
-#: notch 8, dry); tests/studies/test_modal_validation.py checks that it still is
-TABLE2_VALUES = {"wheelset_mass": 3237.929, "body_pitch_inertia": 1.315095e6,
-                 "bogie_pitch_inertia": 2.246356e4, "traction_rod_height": 1.440258}
+#: notch 8, dry: the envelope's 2780 kW at the rail, 18.83 kN m per axle at the wheel);
+#: tests/studies/test_modal_validation.py checks that it still is. Refitted when the envelope
+#: went from 3207 kW (the net traction power) to 2780 kW at the rail: it was wheelset_mass
+#: 3237.929, body_pitch_inertia 1.315095e6 (the same lower bound), bogie_pitch_inertia
+#: 2.246356e4, traction_rod_height 1.440258.
+TABLE2_VALUES = {"wheelset_mass": 3236.872, "body_pitch_inertia": 1.315095e6,
+                 "bogie_pitch_inertia": 2.156738e4, "traction_rod_height": 1.371849}
 
 PARAMETER_SETS: dict[str, LocomotiveParameters] = {
     "gt46ace": LocomotiveParameters(),

@@ -23,10 +23,13 @@ from drives.simulate import integrate_fixed_step  # noqa: E402
 from exuloco import LocomotiveParameters  # noqa: E402
 from exuloco.io import save_figure, write_text  # noqa: E402
 from exuloco.rig import LEADING_AXLE_LOAD_TRANSFER, run_rig  # noqa: E402
+from studies import _ac_drive_checks as checks  # noqa: E402
 from studies.controller_design import (AC_INVERTER_DELAY, CONDITIONS, DC_CONVERTER_DELAY,  # noqa: E402
                                        DRIVES, SPEED, creep_loop, current_loop,
                                        drive_torque_response, leading_axle_load, make_rig,
-                                       operating_points)
+                                       operating_points, study_point)
+from drives import FOCParameters  # noqa: E402
+from drives.foc import OverCurrentTrip  # noqa: E402
 
 KMH = 3.6
 STYLE = {"dc": dict(color="tab:blue", ls="-"), "ac": dict(color="tab:red", ls="--")}
@@ -64,10 +67,12 @@ def creep_loops(rigs: dict) -> dict:
 
 def torque_cut(drive: str, fidelity: str = "averaged", cut: float = 0.4, duration: float = 0.06,
                step: float = 1e-5):
-    """(t [s], torque [N m]) of a drive asked to cut 4104 N m by ``cut`` at t = 0, 130.4 rad/s."""
+    """(t [s], torque [N m]) of a drive asked to cut the study point's torque
+    (``study_point``: notch 8 at 45 km/h) by ``cut`` at t = 0."""
     d = DCDrive() if drive == "dc" else ACDrive(fidelity=fidelity)
-    x0 = d.initial_state(4104.0, 130.4)
-    u = np.array([4104.0 * (1 - cut), 130.4, d.nominal_dc_link_voltage])
+    torque, speed = study_point()
+    x0 = d.initial_state(torque, speed)
+    u = np.array([torque * (1 - cut), speed, d.nominal_dc_link_voltage])
     t, x = integrate_fixed_step(lambda t, x: d.derivatives(t, x, u), (0.0, duration), x0, step)
     return t, np.array([d.torque(row) for row in x])
 
@@ -326,14 +331,272 @@ def build_report(out: Path, quick: bool = False,
     wet_rows = wet_set_check(p)
     switching = run_rig("ac", friction="dry", duration=0.01, params=p, fidelity="switching")
     switching_cost = switching.wall_time / switching.t[-1]
+    robust = ac_robustness(out, quick)
     figures = [fig_current_bode(loops, out), fig_current_step(loops, cuts, out),
+               *robust["figures"],
                fig_operating_points(rigs["dc"], operating_points(rigs["dc"]), out),
                fig_creep_bode(creep, out), fig_creep_step(creep, out),
                fig_rig(runs, "polach-wet", times, out), fig_rig(runs, "wet", times, out)]
     text = _markdown(p, loops, creep, cuts, metrics, wet_rows, times, quick,
                      time.perf_counter() - start, [f.name for f in figures], switching_cost,
-                     runs)
+                     runs, robust)
     return write_text(out / "controller_report.md", text)
+
+
+def ac_robustness(out: Path, quick: bool = False) -> dict:
+    """Section 2b: field-weakening ramps (averaged, switching, and the first design's flux
+    law without forcing or voltage feedback), rotor-resistance detuning against the textbook
+    relation, current loops with a converter delay. Returns its Markdown lines, a summary
+    sentence and its figures."""
+    accels = (30.0, 60.0) if quick else checks.RAMP_ACCELERATIONS
+    averaged = checks.field_weakening_ramps("averaged", accels)
+    switching = checks.field_weakening_ramps("switching", (60.0,) if quick else (30.0, 60.0))
+    old = FOCParameters(flux_bandwidth=1e-3, fw_bandwidth=0.0)
+    old_runs = {}
+    for a in accels:
+        try:
+            old_runs[a] = checks.field_weakening_ramps("averaged", (a,), foc=old)[a]
+        except OverCurrentTrip as trip:
+            old_runs[a] = str(trip)
+    seconds = 10.0 if quick else 20.0
+    detune = checks.detuning_rows(ratios=(0.7, 1.0, 1.3) if quick else checks.DETUNING_RATIOS,
+                                  seconds=seconds)
+    delay = AC_INVERTER_DELAY
+    loops = checks.delay_loops(delay)
+    t_step, torque_step = checks.delay_step(delay)
+    figures = [fig_field_weakening(averaged, switching, old_runs, out),
+               fig_detuning(detune, out), fig_delay(loops, (t_step, torque_step), out)]
+    summ = {a: checks.ramp_summary(r) for a, r in averaged.items()}
+    worst = max(max(abs(v["error_min"]), abs(v["error_max"])) for v in summ.values())
+    limit = ACDrive().controller.params.max_current
+    lines = [
+        "## 2b. The AC drive under field weakening, detuning and converter delay",
+        "",
+        "**Field weakening.** The first FOC set i_d* = psi*/Lm with no forcing term, took the "
+        "torque current and the slip from the reference flux and fed the cross terms from the "
+        "measured currents: when the motor sped up faster than the rotor flux (time constant "
+        "Lr/Rr) could follow the falling flux reference, the extra back-EMF saturated v_q, "
+        "and the d-axis-first limiter granted the decoupling term -w_e sigma Ls i_q, which grew "
+        "as i_q collapsed; the torque reversed (-31 kN m at 2.5 kA, 40 rad/s^2, from 150 to "
+        "175 rad/s). The drive now estimates the rotor flux (current model), forces it with a "
+        "flux loop, takes the torque current and slip from the estimate, feeds the cross terms "
+        "from the references, weakens the field further by voltage feedback when the voltage "
+        "runs out, and trips on over-current as the last line (`drives/foc.py`). Speed ramps "
+        "from 150 rad/s (52 km/h) to top speed (115 km/h, "
+        f"{checks.TOP_SPEED:.0f} rad/s) with the constant-power command min(3 kN m, "
+        "P_rated/w), 20 ms means:",
+        "",
+        "| motor acceleration [rad/s^2] (at the wheel) | averaged: torque - command [%] | "
+        "averaged: max stator current [A] | switching 1 kHz: torque - command [%] | switching: "
+        "max current [A] | the first design's flux law (no forcing, no voltage feedback) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for a in accels:
+        sa = summ[a]
+        sw = checks.ramp_summary(switching[a]) if a in switching else None
+        o = old_runs[a]
+        old_text = (o.split(":")[0] + ": " + o.split(":")[1].split("(")[0].strip()
+                    if isinstance(o, str) else
+                    "{:+.1f} / {:+.1f} %".format(*(100 * v for v in (
+                        checks.ramp_summary(o)["error_min"], checks.ramp_summary(o)["error_max"]))))
+        sw_text = (f"{100 * sw['error_min']:+.2f} / {100 * sw['error_max']:+.2f} | "
+                   f"{sw['current_max']:.0f}") if sw else "- | -"
+        lines.append(f"| {a:.0f} ({a * 17 / 90:.1f}) | {100 * sa['error_min']:+.2f} / "
+                     f"{100 * sa['error_max']:+.2f} | {sa['current_max']:.0f} | {sw_text} | "
+                     f"{old_text} |")
+    lines += [
+        "",
+        f"The current limit is {limit:.0f} A (phase peak), the trip at "
+        f"{ACDrive().controller.trip_current:.0f} A. The switching inverter's 20 ms means "
+        "carry its low-order beat of the asynchronous 1 kHz carrier with a stator frequency of "
+        "up to 106 Hz (10 pulses per period); steady running at constant speed shows the same "
+        "band.",
+        "",
+        "![field weakening](ac_field_weakening.png)",
+        "",
+        "**Detuning.** The controller carries its own machine model "
+        "(`FOCParameters.rotor_resistance_ratio`, `magnetizing_inductance_ratio`). With the "
+        "rotor-resistance estimate k Rr, indirect FOC imposes the currents (i_d, i_q) and the "
+        "slip k (Rr/Lr) q, q = i_q/i_d; the machine's steady flux is Lm i_s/(1 + j k q), so "
+        "T/T* = k (1 + q^2)/(1 + k^2 q^2) and |psi|/psi* = sqrt((1 + q^2)/(1 + k^2 q^2)) "
+        "(Novotny & Lipo 1996, ch. 6). Simulated steady states "
+        f"({seconds:.0f} s, {seconds / ACDrive().motor.params.rotor_time_constant:.1f} rotor "
+        "time constants) against that relation:",
+        "",
+        "| point | Rr estimate / Rr | q = i_q/i_d | T/T* simulated | T/T* textbook | |psi|/psi* "
+        "simulated | textbook | voltage / limit | field-weakening correction [Wb] |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in detune:
+        point = f"{r['torque_reference'] / 1e3:.2f} kN m, {r['speed'] * 0.508 / (90 / 17) * KMH:.0f} km/h"
+        lines.append(f"| {point} | {r['ratio']:.2f} | {r['q']:.3f} | {r['torque_ratio']:.4f} | "
+                     f"{r['textbook_torque_ratio']:.4f} | {r['flux_ratio']:.4f} | "
+                     f"{r['textbook_flux_ratio']:.4f} | {r['voltage_fraction']:.3f} | "
+                     f"{r['flux_correction']:+.3f} |")
+    gap = max(abs(r["torque_ratio"] / r["textbook_torque_ratio"] - 1) for r in detune)
+    lines += [
+        "",
+        f"The simulation follows the textbook relation to {100 * gap:.2f} % at worst (with the "
+        "measured q: where an underestimated Rr raises the flux beyond the voltage, the "
+        "field-weakening loop lowers the flux reference and q grows). "
+        + " ".join(f"At {pt}, an estimate {lo:+.0f} / {hi:+.0f} % off the machine's Rr "
+                   f"moves the torque by {t_lo:+.0f} / {t_hi:+.0f} % (q = {q:.2f})."
+                   for pt, lo, hi, t_lo, t_hi, q in _detuning_extremes(detune))
+        + " A high q (torque current several times the flux current, as at the continuous "
+        "rating) amplifies the error. Traction drives adapt the estimate (rotor temperature "
+        "models, MRAS); this model does not.",
+        "",
+        "![detuning](ac_detuning.png)",
+        "",
+        f"**Converter delay.** With a first-order delay Td = {delay * 1e3:.2f} ms the loop "
+        "wc/(s (1 + Td s)) has the damping 1/(2 sqrt(wc Td)): at the 100 Hz design 0.51 (15 % "
+        "overshoot; with the pure dead time of the margins table above "
+        f"{acd_overshoot(loops)['designed without the delay']:.0f} %). The drive then designs for "
+        f"the delay, wc = min(wc, 1/(2 Td)) = {1 / (2 * delay) * HZ:.0f} Hz (modulus optimum, "
+        "damping 1/sqrt(2), 4.3 % overshoot):",
+        "",
+        "| current loop with the dead time | crossover [Hz] | phase margin [deg] | overshoot "
+        "[%] |",
+        "|---|---|---|---|",
+    ]
+    over = acd_overshoot(loops)
+    for label, item in loops.items():
+        m = _margins_of(item["loop"])
+        lines.append(f"| {label} ({item['bandwidth'] * HZ:.0f} Hz design) | "
+                     f"{_hz(m['gain_crossover'])} | {m['phase_margin']:.1f} | {over[label]:.1f} |")
+    sim_over = 100 * (np.max(torque_step) - 4000.0) / 2000.0
+    lines += [
+        "",
+        f"The simulated drive (first-order delay, designed for it; torque step 2 -> 4 kN m at "
+        f"50 rad/s) overshoots {sim_over:.1f} % (the textbook 4.3 % plus the rotation the "
+        "reference feed-forward leaves in the loop).",
+        "",
+        "![delay](ac_delay_step.png)",
+        "",
+    ]
+    summary = (f"Speed ramps at {accels[0]:.0f}-{accels[-1]:.0f} rad/s^2 from 52 to 115 km/h "
+               f"hold the torque within {100 * worst:.1f} % of the command and the current "
+               f"within {max(v['current_max'] for v in summ.values()):.0f} A (limit "
+               f"{limit:.0f} A), where the first FOC reversed the torque; rotor-resistance "
+               "detuning follows the textbook relation (section 2b).")
+    return dict(lines=lines, summary=summary, figures=figures)
+
+
+def _detuning_extremes(rows: list) -> list:
+    """Per operating point: (text, lowest and highest estimate error [%], torque error at
+    each [%], q of the exact controller)."""
+    out = []
+    for point in sorted({(r["torque_reference"], r["speed"]) for r in rows}):
+        sel = sorted((r for r in rows if (r["torque_reference"], r["speed"]) == point),
+                     key=lambda r: r["ratio"])
+        lo, hi = sel[0], sel[-1]
+        exact = min(sel, key=lambda r: abs(r["ratio"] - 1))
+        text = f"{point[0] / 1e3:.2f} kN m and {point[1] * 0.508 / (90 / 17) * KMH:.0f} km/h"
+        out.append((text, 100 * (lo["ratio"] - 1), 100 * (hi["ratio"] - 1),
+                    100 * (lo["torque_ratio"] - 1), 100 * (hi["torque_ratio"] - 1), exact["q"]))
+    return out
+
+
+def _margins_of(loop) -> dict:
+    from studies.controller_design import margins
+    return margins(loop)
+
+
+def acd_overshoot(loops: dict) -> dict:
+    """{label: step overshoot [%]} of the delay loops' closed loops."""
+    t = np.linspace(0, 0.05, 5001)
+    out = {}
+    for label, item in loops.items():
+        _, y = control.step_response(item["closed"], t)
+        out[label] = 100 * (float(np.max(y)) - 1.0)
+    return out
+
+
+def fig_field_weakening(averaged: dict, switching: dict, old_runs: dict, out: Path) -> Path:
+    fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(9, 8.5), sharex=True)
+    top = max(averaged)
+    for label, run, style in (("averaged", averaged[top], "r-"),
+                              ("switching 1 kHz (20 ms means)", switching.get(top), "k-")):
+        if run is None:
+            continue
+        n = 20 if "switching" in label else 1
+        m = len(run["torque"]) // n * n
+        w = run["speed"][:m].reshape(-1, n).mean(1)
+        e = run["torque"][:m].reshape(-1, n).mean(1) / run["command"][:m].reshape(-1, n).mean(1)
+        ax1.plot(w * 0.508 / (90 / 17) * KMH, 100 * (e - 1), style, lw=1, label=label)
+        ax2.plot(run["speed"] * 0.508 / (90 / 17) * KMH, run["current"], style, lw=0.8,
+                 alpha=0.8, label=label.split(" (")[0])
+    # the first design's flux law with the trip lifted (trip_current_ratio 9): the runaway
+    try:
+        old = checks.field_weakening_ramps("averaged", (top,), foc=FOCParameters(
+            flux_bandwidth=1e-3, fw_bandwidth=0.0, trip_current_ratio=9.0))[top]
+    except OverCurrentTrip:
+        old = None
+    if old is not None:
+        ax3.plot(old["speed"] * 0.508 / (90 / 17) * KMH, old["torque"] / 1e3, "b-", lw=1,
+                 label="torque, first design's flux law (no forcing, no voltage feedback), "
+                 "trip lifted")
+        ax3.plot(old["speed"] * 0.508 / (90 / 17) * KMH, old["command"] / 1e3, "k--", lw=0.8,
+                 label="command")
+        ax3.set_ylabel("torque [kN m]")
+        ax3.legend(fontsize=8)
+        ax3.grid(alpha=0.3)
+    limit = ACDrive().controller.params.max_current
+    ax2.axhline(limit, color="0.4", ls="--", lw=0.8, label="current limit")
+    ax1.set_ylabel("torque - command [%]")
+    ax1.set_ylim(-10, 10)
+    ax2.set_ylabel("stator current, phase peak [A]")
+    ax3.set_xlabel("speed [km/h]")
+    ax1.set_title(f"Speed ramp at {top:.0f} rad/s^2 (motor), constant-power command", fontsize=10)
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    return save_figure(fig, out / "ac_field_weakening.png")
+
+
+def fig_detuning(rows: list, out: Path) -> Path:
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    points = sorted({(r["torque_reference"], r["speed"]) for r in rows})
+    for (torque, speed), colour in zip(points, ("tab:red", "tab:blue")):
+        sel = [r for r in rows if (r["torque_reference"], r["speed"]) == (torque, speed)]
+        k = np.array([r["ratio"] for r in sel])
+        label = f"{torque / 1e3:.2f} kN m at {speed * 0.508 / (90 / 17) * KMH:.0f} km/h"
+        ax.plot(100 * (k - 1), [100 * (r["torque_ratio"] - 1) for r in sel], "o", color=colour,
+                label=label + ", torque (simulated)")
+        ax.plot(100 * (k - 1), [100 * (r["textbook_torque_ratio"] - 1) for r in sel], "-",
+                color=colour, label=label + ", torque (textbook)")
+        ax.plot(100 * (k - 1), [100 * (r["flux_ratio"] - 1) for r in sel], "s", color=colour,
+                mfc="none", label=label + ", flux (simulated)")
+        ax.plot(100 * (k - 1), [100 * (r["textbook_flux_ratio"] - 1) for r in sel], "--",
+                color=colour, label=label + ", flux (textbook)")
+    ax.axhline(0, color="0.5", lw=0.8)
+    ax.set_xlabel("rotor-resistance estimate error [%]")
+    ax.set_ylabel("steady error [%]")
+    ax.set_title("Indirect FOC detuning: torque and rotor-flux error", fontsize=10)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return save_figure(fig, out / "ac_detuning.png")
+
+
+def fig_delay(loops: dict, simulated, out: Path) -> Path:
+    fig, ax = plt.subplots(figsize=(8, 4))
+    t = np.linspace(0, 0.04, 4001)
+    for (label, item), style in zip(loops.items(), ("b:", "r-")):
+        _, y = control.step_response(item["closed"], t)
+        ax.plot(t * 1e3, np.ravel(y), style, label=f"current loop, dead time, {label}")
+    ts, torque = simulated
+    ax.plot(ts * 1e3, (torque - 2000.0) / 2000.0, "k--", lw=1,
+            label="simulated drive, first-order delay, designed for it (torque)")
+    ax.set_xlabel("time [ms]")
+    ax.set_ylabel("step response [-]")
+    ax.set_title(f"AC current loop with a {AC_INVERTER_DELAY * 1e3:.1f} ms converter delay",
+                 fontsize=10)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return save_figure(fig, out / "ac_delay_step.png")
 
 
 def _cut_figures(cuts) -> dict:
@@ -341,9 +604,10 @@ def _cut_figures(cuts) -> dict:
     and from 40 ms on (DC within 0.7 % of its target) the mean torque and the ripple, peak to
     peak, of the torque and of its 1 ms (one carrier period) moving mean."""
     out = {}
+    start = study_point()[0]
     for label, (t, torque) in cuts.items():
-        target = 4104.0 * 0.6
-        band = 0.02 * (4104.0 - target)
+        target = start * 0.6
+        band = 0.02 * (start - target)
         n = max(1, int(round(1e-3 / (t[1] - t[0]))))
         mean = np.convolve(torque, np.ones(n) / n, mode="valid")
         late = t > 0.04
@@ -357,7 +621,7 @@ def _cut_figures(cuts) -> dict:
 
 
 def _markdown(p, loops, creep, cuts, metrics, wet_rows, times, quick, elapsed, figures,
-              switching_cost, runs) -> str:
+              switching_cost, runs, robust) -> str:
     t1, t2, end = times
     dc, dcd, ac, acd = loops
     cut = _cut_figures(cuts)
@@ -387,7 +651,9 @@ def _markdown(p, loops, creep, cuts, metrics, wet_rows, times, quick, elapsed, f
         "with 90 deg phase margin and no phase crossover. With the converter's dead time "
         f"the DC loop keeps {dcd.phase_margin:.0f} deg and {_db(dcd.gain_margin)} dB, the AC "
         f"loop only {acd.phase_margin:.0f} deg and {_db(acd.gain_margin)} dB: its 100 Hz "
-        "crossover is too fast for a 1.5-period inverter delay.",
+        "crossover is too fast for a 1.5-period inverter delay, so a drive with a modelled "
+        "delay designs its loops for it (modulus optimum, section 2b).",
+        f"* **AC drive in field weakening.** {robust['summary']}",
         f"* **Creep loop.** At every stable-side point the sampled loop has finite, positive "
         f"margins (gain margin {_min_gm(creep, 'stable')}, phase margin "
         f"{_min_pm(creep, 'stable')}). On the falling side of every adhesion curve the plant has "
@@ -472,7 +738,8 @@ def _markdown(p, loops, creep, cuts, metrics, wet_rows, times, quick, elapsed, f
         "",
         "![current-loop steps](current_loops_step.png)",
         "",
-        "| 40 % torque cut at 130 rad/s (4104 -> 2462 N m) | settles to 2 % [ms] | mean torque "
+        f"| 40 % torque cut at {study_point()[1]:.0f} rad/s ({study_point()[0]:.0f} -> "
+        f"{0.6 * study_point()[0]:.0f} N m) | settles to 2 % [ms] | mean torque "
         "after 40 ms [N m] | ripple after 40 ms, peak to peak [N m] | ripple of the 1 ms mean "
         "[N m] |",
         "|---|---|---|---|---|",
@@ -496,15 +763,18 @@ def _markdown(p, loops, creep, cuts, metrics, wet_rows, times, quick, elapsed, f
         f"torque follows i_q, whose loop closes at {ac.bandwidth * HZ:.0f} Hz (a tenth of the "
         f"1 kHz PWM carrier): a {1e3 / ac.bandwidth:.1f} ms lag, "
         f"{dc.bandwidth and ac.bandwidth / dc.bandwidth:.0f}x faster than the DC drive. The "
-        "flux itself can only change with the rotor time constant Lr/Rr = 1.2 s, so a "
-        "torque change that needs a flux change (field weakening at higher motor speed) is "
-        "slow. The switching inverter adds a current, hence torque, ripple at the carrier "
+        "open-loop flux changes with the rotor time constant Lr/Rr = "
+        f"{ACDrive().motor.params.rotor_time_constant:.2f} s; the flux loop forces it at "
+        f"{ACDrive().controller.params.flux_bandwidth:.0f} rad/s and the torque current is "
+        "computed from the estimated flux, so a torque change that needs a flux change (field "
+        "weakening at higher motor speed) is still met (section 2b). The switching inverter adds a current, hence torque, ripple at the carrier "
         f"and its multiples ({cut['AC switching (1 kHz PWM)']['ripple']:.0f} N m peak to "
         "peak here): the high-frequency content the paper's AC results show.",
         f"* With a realistic converter dead time the AC loop's phase margin falls to "
         f"{acd.phase_margin:.0f} deg (the DC loop keeps {dcd.phase_margin:.0f} deg): the AC "
-        "loop's closed-loop response peaks and rings, the DC one does not. A real AC drive "
-        "would lower its current bandwidth or compensate the delay.",
+        "loop's closed-loop response peaks and rings, the DC one does not. So when a delay is "
+        "modelled (`InverterParameters.delay`) the AC drive lowers its current bandwidth to the "
+        "modulus optimum 1/(2 Td) (section 2b).",
         "* In the creep loop neither lag matters much: at the 4 % hold point it crosses over "
         f"at {_hz(hold.gain_crossover)} Hz ({hold.gain_crossover:.0f} rad/s), "
         f"{dc.bandwidth / hold.gain_crossover:.0f}x below the DC current loop and "
@@ -515,6 +785,7 @@ def _markdown(p, loops, creep, cuts, metrics, wet_rows, times, quick, elapsed, f
         "the contact, the bogie and traction-rod modes (1.8-4.6 Hz) the creep loop's crossover "
         "sits among, and the AC controller design the paper does not give.",
         "",
+        *robust["lines"],
         "## 3. Creep loop",
         "",
         "Operating points at 45 km/h: on the stable side where the rig runs (the creep that "
@@ -653,8 +924,13 @@ def _markdown(p, loops, creep, cuts, metrics, wet_rows, times, quick, elapsed, f
         "axle load), no bogie pitch or traction-rod modes, no coupling between axles.",
         "* The controller measures creep with the true train speed (no ground-speed estimate, "
         "no measurement noise or filtering).",
-        "* The converter dead times are in the current-loop margins only, not in the "
-        "simulated drives or the creep-loop model. The DC converter's 360 Hz ripple is not "
+        "* The converter dead times are in the current-loop margins; the averaged AC drive can "
+        "model its delay as a first-order lag (`InverterParameters.delay`, then the loops are "
+        "designed for it, section 2b), the default runs have none, nor has the creep-loop "
+        "model. The DC converter's 360 Hz ripple is not modelled.",
+        "* A detuned rotor-resistance estimate in deep field weakening (above about 100 km/h) "
+        "gives large torque errors with the current-model flux estimate (section 2b); a "
+        "voltage-model or observer flux estimate, as traction drives use at high speed, is not "
         "modelled.",
         "* The switching AC inverter is shown on a torque cut only; a rig run with it needs a "
         f"10 us step ({switching_cost:.0f} s of wall time per simulated second, measured).",

@@ -159,7 +159,12 @@ def render(out: Path, base, identified, stored, fit, op) -> str:
             for m in run["modes"]]
     s += ["## All modes at the running point\n",
           "Natural frequency |lambda| / 2 pi (for an overdamped mode its corner frequency), "
-          "damping ratio -Re(lambda) / |lambda|, and the kinetic-energy shares above 5 %.\n",
+          "damping ratio -Re(lambda) / |lambda|, and the kinetic-energy shares above 5 % (in "
+          "Exudyn's coordinates). The label is the DOF group with most kinetic energy in slip "
+          "coordinates (`exuloco.modal.label_shares`: each spin angle replaced by the wheel's "
+          "slip displacement), so the spin of a wheel rolling with its bogie counts with the "
+          "bogie and 'spin/creep' means slip: the bogie horizontal modes list their wheels' "
+          "rolling spin among the shares.\n",
           _table(("label", "frequency [Hz]", "damping ratio", "kind", "energy"), rows), ""]
 
     # ---- mode shapes ----------------------------------------------------------------------

@@ -257,8 +257,8 @@ def write_report(out_dir, params="gt46ace", speed_kmh: float = 45.0, notch: int 
     params : the baseline parameter set (name or LocomotiveParameters)
     speed_kmh : running-point speed [km/h] (> 0)
     notch, friction : the running point's throttle notch and rail condition
-    refit : re-run :func:`identify_table2_parameters` (about 10 s) and use its result; else
-        use the stored ``gt46ace-table2`` set and only recompute the sensitivities
+    refit : re-run :func:`identify_table2_parameters` (about 3 s) and use its result; else use
+        the stored ``gt46ace-table2`` set and only recompute the sensitivities
 
     Example
     -------

@@ -292,7 +292,7 @@ def write_report(out, drives=DEFAULT_VARIANTS, scenarios=SCENARIOS, step: float 
         for f in figures[name]:
             lines.append(f"![{Path(f).stem}]({f})")
         lines.append("")
-    lines += ["## Discussion", "", DISCUSSION]
+    lines += ["## Discussion", "", discussion(runs, step)]
     summary = {f"{n}-{d}": r.summary() for (n, d), r in runs.items()}
     write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     return write_text(out / "wear_report.md", "\n".join(lines) + "\n")
@@ -317,7 +317,13 @@ DISCUSSION = """\
   its wheel-slip control can only cut all motors together. The `DC-COMMON` runs model that
   (`simulate(..., slip_control="common")`: the worst axle's cut for all six): in the wet the
   four axles that still had adhesion lose traction with the two that slip, and AC then gives
-  the paper's 10-20 % more traction, for a physical reason the paper does not state.
+  {common_gain} more traction in the wet steady phase. How much depends on how far the
+  request exceeds the wet adhesion of the unloaded leading axles: at the 2.78 MW the envelope
+  now puts at the rail (3207 kW net traction power x 0.867 transmission efficiency,
+  drives/envelope.py) that is {common_gain}; when the envelope took the 3.2 MW net traction power as
+  rail power it was 14 %, inside the paper's 10-20 %. A physical DC power circuit (series
+  motors on one alternator) is the next step (issue 10); until then this is an
+  approximation, not an answer.
 - **Oscillation.** After dry to wet the traction of the limited axles oscillates near 2.5 Hz:
   that is the creep control loop (its crossover at the 4 % hold point is 2.45 Hz,
   docs/reports/controllers/), whose rate-limited torque restoring makes it cycle about the
@@ -328,15 +334,33 @@ DISCUSSION = """\
   controller holds the limited axles at the threshold for as long as the rail stays wet: the
   "wet steady" wear equals the wet transient's. The paper's low wet-steady wear (0.2 N/mm²)
   implies creep well below the threshold, i.e. a wet rail that carries the full traction, as
-  the paper's own Table 3 wet set does (our `dry-wet-dry` runs: 0.66 N/mm²).
+  the paper's own Table 3 wet set does (our `dry-wet-dry` runs: {paper_wet_steady} N/mm²).
 - **The wet-to-dry peak is a sub-millisecond event.** All wheels meet dry rail at once while
   their creep is held at 4 %; the force jumps and the creep relaxes with the wheel's creep
-  mode (about 0.2 ms here), faster than the 2 ms step. The peak is therefore resolved only at
-  first order in h: 12.0, 12.35, 12.53, 12.62 and 12.67 N/mm² at h = 4, 2, 1, 0.5 and 0.25 ms
-  (DC, dry-wet-dry-polach; extrapolated about 12.7), while the phase means move by under
-  0.02 % (docs/STUDY.md). For the peak itself run with `step=2.5e-4`; a real rail dries over
+  mode (about 0.2 ms here), faster than the {step_ms:g} ms step. The peak ({peak} N/mm² in
+  this run) is therefore resolved only at first order in h: at the earlier 3.2 MW rating it
+  was 12.0, 12.35, 12.53, 12.62 and 12.67 N/mm² at h = 4, 2, 1, 0.5 and 0.25 ms (DC,
+  dry-wet-dry-polach; extrapolated about 12.7), while the phase means move by under 0.02 %
+  (docs/STUDY.md). For the peak itself run with `step=2.5e-4`; a real rail dries over
   metres, not at one instant, which would flatten it.
 """
+
+
+def discussion(runs: dict, step: float) -> str:
+    """The discussion with this study's numbers filled in ("-" where a run is missing)."""
+    def stat(name, variant, phase, key):
+        r = runs.get((name, variant))
+        return None if r is None else r.phase_statistics()[phase][key]
+
+    ac = stat("dry-wet-polach", "ac", "wet steady", "tangential_force_mean")
+    common = stat("dry-wet-polach", "dc-common", "wet steady", "tangential_force_mean")
+    gain = "-" if ac is None or common is None else f"{100 * (ac.sum() / common.sum() - 1):.0f} %"
+    paper = stat("dry-wet-dry", "dc", "wet steady", "wear_index_mean")
+    paper_text = "-" if paper is None else f"{paper.mean() / N_PER_MM2:.2f}"
+    r = runs.get(("dry-wet-dry-polach", "dc"))
+    peak = "-" if r is None else f"{r['wear_index'][r.window(20.0, 25.0)].max() / N_PER_MM2:.2f}"
+    return DISCUSSION.format(common_gain=gain, paper_wet_steady=paper_text, peak=peak,
+                             step_ms=step * 1e3)
 
 
 def main(argv=None) -> int:

@@ -6,10 +6,11 @@ from scipy.linalg import eig
 
 from contact import condition, hertz_patch, polach_force
 from exuloco import LocomotiveParameters
-from exuloco.modal import (FD_COLUMNS, INPUT_NAMES, PAPER_TABLE2, _mode_label, damped_modes,
-                           first_order_matrices, linearize, linearize_running, match_table2,
-                           modes, running_model, state_space)
-from exuloco.model import DOF_LABELS, WHEEL_SPIN, WHEEL_Z, _Residual, build_locomotive
+from exuloco.modal import (FD_COLUMNS, INPUT_NAMES, PAPER_TABLE2, _group, _mode_label,
+                           damped_modes, first_order_matrices, label_shares, linearize,
+                           linearize_running, match_table2, modes, running_model, slip_matrix,
+                           state_space)
+from exuloco.model import BOGIE, DOF_LABELS, WHEEL_SPIN, WHEEL_Z, _Residual, build_locomotive
 from test_model_linear import COUPLER_K, hand_matrices
 
 P = LocomotiveParameters()
@@ -202,6 +203,62 @@ def test_label_phase_and_localisation():
     assert _mode_label(phi, share) == "bogies pitch in phase"
     share[8] = 0.05
     assert _mode_label(phi, share) == "bogie 1 pitch"
+
+
+def _group_shares(share):
+    out = {}
+    for name, v in zip(DOF_LABELS, share):
+        out[_group(name)] = out.get(_group(name), 0.0) + v
+    return out
+
+
+def test_labels_count_rolling_spin_with_the_bogie(notch8):
+    """The label rule (``label_shares``): kinetic energy in slip coordinates, so the spin of a
+    wheel rolling with its bogie is the bogie's and "spin/creep" is only the slip."""
+    model, lin = notch8
+    M, S = lin["M"], lin["slip"]
+    np.testing.assert_array_equal(S, slip_matrix(model))
+    e = model.layout.wheel_centre_below_bogie
+    b = BOGIE[0].start
+    # pure rolling of bogie 1 (x with a little pitch, every wheel turning with its wheel
+    # centre, the shape of the running 1.7 Hz mode): in Exudyn's coordinates the label flips
+    # between bogie x and wheel spin when the pitch part goes from 0.2 to 0.3 ...
+    labels = {}
+    for pitch in (0.2, 0.3):
+        phi = np.zeros(len(M))
+        phi[b], phi[b + 2] = 1.0, pitch
+        phi[WHEEL_SPIN.start:WHEEL_SPIN.start + 3] = -(1.0 + e * pitch) / R
+        coord = np.abs(np.real(phi * (M @ phi))) / np.real(phi @ M @ phi)
+        share = label_shares(phi, M, S)
+        labels[pitch] = (_mode_label(phi, coord), _mode_label(phi, share))
+        # ... in slip coordinates the slip is zero and the motion is the bogie's
+        assert np.max(share[WHEEL_SPIN]) < 1e-12 and share[b] > 0.75
+    assert labels == {0.2: ("bogie 1 horizontal", "bogie 1 horizontal"),
+                      0.3: ("wheelsets spin/creep", "bogie 1 horizontal")}
+    # the energy itself is unchanged by the change of coordinates (before the normalisation)
+    Q = np.eye(len(M))
+    Q[WHEEL_SPIN] = S
+    Qi = np.linalg.inv(Q)
+    assert (Q @ phi) @ (Qi.T @ M @ Qi) @ (Q @ phi) == pytest.approx(phi @ M @ phi, rel=1e-12)
+    # pure creep (wheels turning, bogie still): all slip, the same as Exudyn's coordinates
+    creep = np.zeros(len(M))
+    creep[WHEEL_SPIN.start + 1] = 1.0
+    np.testing.assert_allclose(label_shares(creep, M, S), label_shares(creep, M, None), atol=1e-14)
+    assert _mode_label(creep, label_shares(creep, M, S)) == "wheelset 2 spin/creep"
+    # wheels that do not turn (every non-rigid mode at rest): the shares of Exudyn's coordinates
+    still = np.zeros(len(M))
+    still[[0, 3, 5, 6]] = [1.0, 0.4, 0.1, -0.3]
+    np.testing.assert_allclose(label_shares(still, M, S), label_shares(still, M, None),
+                               atol=1e-14)
+    # the running bogie horizontal modes: a near tie in Exudyn's coordinates (spin against
+    # bogie x), no tie in slip coordinates (bogie x against under 1 % slip)
+    for k in (1, 2):
+        m = next(m for m in damped_modes(lin) if m["label"] == f"bogie {k} horizontal")
+        assert m["frequency"] == pytest.approx(1.77, rel=0.05)
+        coord = _group_shares(m["energy_shares"])
+        assert abs(coord["wheelsets spin/creep"] - coord["bogies horizontal"]) < 0.1
+        slip = label_shares(m["vector"], M, S)
+        assert slip[BOGIE[k - 1].start] > 0.7 and np.sum(slip[WHEEL_SPIN]) < 0.01
 
 
 def test_at_rest_labels_and_table2_pairs():

@@ -152,10 +152,11 @@ def test_write_report_quick_links_its_figures(tmp_path):
     path = design.write_report(tmp_path, quick=True)
     text = path.read_text()
     images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", text)
-    assert len(images) == 7
+    assert len(images) == 10
     for name in images:
         assert (tmp_path / name).stat().st_size > 10_000
-    for heading in ("## 2. Current loops", "## 3. Creep loop", "Why the AC and DC torque",
+    for heading in ("## 2. Current loops", "## 2b. The AC drive under field weakening",
+                    "## 3. Creep loop", "Why the AC and DC torque",
                     "## 5. Does the paper's Table 3 wet set exceed 4 % creep?"):
         assert heading in text
     assert "nan" not in text.replace("nanc", "")
