@@ -146,8 +146,9 @@ def _scenarios(drive, name):
     w = 50.0 + spread
     return {
         "step 2000 -> 4000 N m": (start(2000.0, w), held(4000.0, w), 0.03, 2000.0),
-        "voltage limit 2000 -> 4094 N m at 130.7 rad/s":
-            (start(2000.0, 130.7 + 0.1 * spread), held(4094.0, 130.7 + 0.1 * spread), 0.05, 2094.0),
+        # 3600 N m at 130.7 rad/s: just below the constant-power torque P_rated / w = 3617
+        "voltage limit 1800 -> 3600 N m at 130.7 rad/s":
+            (start(1800.0, 130.7 + 0.1 * spread), held(3600.0, 130.7 + 0.1 * spread), 0.05, 1800.0),
         "steady 3000 N m": (start(3000.0, 100.0 + spread), held(3000.0, 100.0 + spread), 1.0, 3000.0),
         "running (5 Hz reference, speed ramp)": (start(3000.0, 100.0 + spread), running, 0.2,
                                                  1000.0),

@@ -36,13 +36,12 @@ Accuracy: worst torque error over the outer-step grid against RK4 at 1 us (volta
 cases) or 5 us on the same held inputs, in % of the scale (the torque step; 1000 N m for the
 running case); "step": torque-reference step at constant speed (DC 1000 -> 4000 N m at
 130.4 rad/s, AC 2000 -> 4000 N m at 50 rad/s); "limit": the same reaching the voltage limit
-(DC 200 -> 1000 A at 300 rad/s on 1600 V; AC 2000 -> 4094 N m at 130.7 rad/s, the earlier
-motor's rated point); "running": 5 Hz torque reference and a speed ramp, held per step; steady
-running at constant speed and torque is a fixed point of both schemes (error 0 and 1e-13 %).
-Measured with the earlier 535 kW / 42 Hz induction-motor set; the present one (472.8 kW at
-17.9 Hz, ``drives.induction_motor``) has the same per-unit circuit and current-loop poles
-but half the leakage inductance (twice the PWM current ripple): the AC rows and the switching
-figures below are to be re-measured with ``benchmarks/bench_drive_batch.py``::
+(DC 200 -> 1000 A at 300 rad/s on 1600 V; AC 1800 -> 3600 N m at 130.7 rad/s, just below the
+constant-power torque); "running": 5 Hz torque reference and a speed ramp, held per step;
+steady running at constant speed and torque is a fixed point of both schemes (error 0 and
+1e-13 %). Re-measured with ``benchmarks/bench_drive_batch.py --accuracy`` for the present
+472.8 kW induction motor and the FOC with flux estimate and field-weakening loop (11 states;
+the earlier 535 kW set and 7-state FOC gave AC rk4 x1 at 1 ms 7.9e-2 / 9.8e-2 / 1.2e-2)::
 
     outer step            1 ms                          2 ms
     scheme       step     limit    running     step     limit    running
@@ -50,19 +49,19 @@ figures below are to be re-measured with ``benchmarks/bench_drive_batch.py``::
     rk4 x1       8.5e-5   1.6e-2   6.0e-5      1.5e-3   2.5e-2   1.1e-3
     exp x1       7.7e-8   5.4e-2   1.2e-8      2.2e-7   4.8e-1   2.9e-8
     AC averaged
-    rk4 x1       7.9e-2   9.8e-2   1.2e-2      2.1      4.3e-1   3.0e-1
-    rk4 x2       3.8e-3   6.6e-2   5.6e-4      7.9e-2   9.8e-2   1.1e-2
-    rk4 x4       2.1e-4   7.4e-3   3.1e-5      3.8e-3   6.6e-2   5.1e-4
-    exp x1       3.9e-8   3.4      1.2e-8      3.0e-6   3.6      4.2e-7
-    exp x4       5.0e-9   4.0e-2   1.5e-9      8.2e-9   4.9e-1   3.1e-9
+    rk4 x1       6.6e-2   6.5e-2   6.1e-3      1.7      8.8e-1   1.1e-1
+    rk4 x2       3.3e-3   4.5e-2   3.4e-4      6.6e-2   3.3e-2   6.3e-3
+    rk4 x4       1.8e-4   1.7e-2   2.0e-5      3.3e-3   2.3e-2   3.5e-4
+    exp x1       1.8e-4   16       2.1e-6      4.7e-4   54       8.7e-6
+    exp x4       6.3e-6   6.9e-1   1.3e-7      2.6e-5   1.6      5.8e-7
 
 So RK4 needs 1 substep for the DC drive (fastest pole -126 1/s: h lambda = 0.13-0.25) at
 1 and 2 ms, and for the AC drive (-628 1/s: 0.63-1.26) 1 substep at 1 ms, 2 at 2 ms for
 errors below 0.1 %. The exponential step is exact to 1e-7 % wherever the loops are linear
-(the current loops' decoupling makes the AC loop linear apart from the slow slip terms) at
-either step, but the one step in which a voltage limit is left carries 3-4 % of the torque
-step (the saturated Jacobian held to the step's end), decaying with the loop (1.6 ms); 4
-substeps bring it to 0.04 % at 1 ms.
+(the DC loop) at either step; for the AC drive, whose cross terms now come from the references
+and whose flux loop and field-weakening correction add nonlinear terms, it is good to 2e-4 %
+on a step but the step that leaves a voltage limit carries 16 % (x1) or 0.7 % (x4) at 1 ms (the
+saturated Jacobian held to the step's end): RK4 is the integrator the chain uses.
 
 ``euler_step`` (forward Euler) for the switching inverter: six axles at 60-130 rad/s and
 2000-5000 N m, 1 ms outer steps, against RK4 at 0.5 us, worst step-mean torque error / mean

@@ -45,8 +45,8 @@ DRIVES = {"dc": DCDrive, "ac": ACDrive}
 #: Drive sub-step [s] and integrator by drive kind and fidelity (measured in drives/stepping.py:
 #: worst torque error against a 1-5 us reference with held inputs, 1 ms steps):
 #: DC, RK4 one step per ms: 8.5e-5 % of a torque step (fastest pole -126 1/s);
-#: AC averaged, RK4 at 1 ms: 8e-2 % of a torque step, 1e-1 % in the step that leaves a
-#: voltage limit (exponential Euler, exact where the loops are linear, has 3.4 % there); in the
+#: AC averaged, RK4 at 1 ms: 7e-2 % of a torque step, 7e-2 % in the step that leaves a
+#: voltage limit (exponential Euler has 16 % there); in the
 #: coupled dry-wet-dry run the phase statistics at 1 ms equal those at 0.25 ms to 1e-7
 #: (the current loops follow the command within the step either way);
 #: AC switching, forward Euler at 5 us: the PWM edges make any fixed step first order, and
