@@ -54,7 +54,7 @@ CONVENIENCES = ("speed_kmh", "wet_condition", "wet_patch_length_m")
 RUN_NAMES = ("drive", "fidelity")
 #: simulate() keyword options a case may set: name -> check(value) raising ValueError
 OPTION_NAMES = ("step", "output_step", "max_creep", "creep_control")
-DRIVES = ("dc", "ac")
+DRIVES = ("dc", "ac", "dc-series")
 FIDELITIES = ("averaged", "switching")
 
 
@@ -247,8 +247,8 @@ def build(base: Scenario, params: LocomotiveParameters, overrides: dict, drive: 
     if run["fidelity"] not in FIDELITIES:
         raise ValueError(f"{where}: fidelity = {run['fidelity']!r} must be one of "
                          f"{', '.join(FIDELITIES)}")
-    if drive == "dc" and run["fidelity"] != "averaged":
-        raise ValueError(f"{where}: the DC drive has only fidelity 'averaged'")
+    if drive != "ac" and run["fidelity"] != "averaged":
+        raise ValueError(f"{where}: drive {drive!r} has only fidelity 'averaged'")
     try:
         opts = {k: _check_option(k, v) for k, v in opts.items()}
         sc = base

@@ -5,6 +5,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from drives.circuits import CIRCUITS
 from exuloco.defaults import DEFAULT_STEP
 
 
@@ -132,15 +133,18 @@ def build_parser() -> argparse.ArgumentParser:
     curves.set_defaults(func=_contact_curves)
 
     sim = sub.add_parser("simulate", help="run one scenario with one drive")
-    sim.add_argument("--drive", choices=("ac", "dc"), default="dc")
+    sim.add_argument("--drive", choices=tuple(CIRCUITS), default="dc",
+                     help="power circuit: dc (the paper's per-axle DC drive), ac (an inverter "
+                     "per axle), dc-series (series motors on one main alternator)")
     sim.add_argument("--scenario", default="dry-wet-dry",
                      help="preset name (dry-wet, dry-wet-dry, ...-polach, ...-track)")
     sim.add_argument("--fidelity", choices=("averaged", "switching"), default="averaged")
     sim.add_argument("--params", default="gt46ace", help="parameter set name")
     sim.add_argument("--step-ms", type=float, default=DEFAULT_STEP * 1e3,
                      help="mechanical step [ms] (default %(default)s)")
-    sim.add_argument("--slip-control", choices=("axle", "common"), default="axle",
-                     help="creep cut per axle, or the worst axle's cut for all (one generator)")
+    sim.add_argument("--slip-control", choices=("axle", "common"), default=None,
+                     help="creep cut per axle, or the worst axle's cut for all (default: the "
+                     "circuit's own actuators)")
     sim.add_argument("--duration", type=float, help="simulate only the first S seconds")
     sim.add_argument("--out", type=Path, help="write series.npz, summary.json, phases.csv here")
     sim.add_argument("--json", action="store_true", help="print the summary as one JSON object")

@@ -83,7 +83,7 @@ class Results:
                 raise ValueError(f"phase {phase.name!r} holds fewer than two samples")
             row = {"t_start": phase.t_start, "t_end": phase.t_end}
             for name in ("creep", "tangential_force", "wear_index", "wear_rate",
-                         "wear_rate_t_gamma", "normal_force", "motor_torque"):
+                         "wear_rate_t_gamma", "normal_force", "motor_torque", "motor_current"):
                 if name in self.series:
                     values = self.series[name][mask]
                     row[name + "_mean"] = values.mean(axis=0)
@@ -113,6 +113,8 @@ class Results:
                 "wear_index_std": _list(row["wear_index_std"] / N_PER_MM2),
                 "wear_rate_g_s_mean": _list(row["wear_rate_mean"] * 1e3),
             }
+            if "motor_current_mean" in row:
+                phases[name]["motor_current_A_mean"] = _list(row["motor_current_mean"])
         speed = self["vehicle_speed"]
         return {
             "drive": self.drive, "scenario": self.scenario.name, "fidelity": self.fidelity,

@@ -55,7 +55,8 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
              None = None, fidelity: str = "averaged", *, step: float = DEFAULT_STEP,
              output_step: float | None = None, controller: CreepControllerParameters | None = None,
              creep_control: bool = True, substep: float | None = None,
-             integrator: str | None = None, slip_control: str = "axle", max_creep: float = 0.5,
+             integrator: str | None = None, slip_control: str | None = None,
+             max_creep: float = 0.5,
              progress: Callable[[float, float], None] | None = None
              ) -> Results:
     """Run ``scenario`` with the ``drive`` on the locomotive ``params``; return ``Results``.
@@ -63,7 +64,9 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
     Parameters
     ----------
     scenario : Scenario or preset name ("dry-wet", "dry-wet-dry", ...)
-    drive : "dc" | "ac"
+    drive : a power circuit, ``drives.circuits.CIRCUITS``: "dc" (the paper's fixed-field motor,
+        a current loop per axle), "ac" (an inverter per axle), "dc-series" (six series motors
+        on one main alternator)
     params : LocomotiveParameters or a parameter-set name (default "gt46ace")
     fidelity : "averaged" | "switching" (the AC inverter; DC has only "averaged")
     step : mechanical step h [s], 1e-4 ... 5e-3 (default ``DEFAULT_STEP`` = 2 ms; the creep
@@ -76,8 +79,10 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
     substep : sub-step of the drives [s] (default per drive, ``traction.SUBSTEP_TIME``)
     integrator : drive integrator "rk4" | "exponential" | "euler" (default per drive,
         ``traction.INTEGRATOR``)
-    slip_control : "axle" (each axle cut on its own) or "common" (the worst axle's cut for all
-        six, as one main generator feeding all DC motors does; ``traction.TractionChain``)
+    slip_control : None (the power circuit's own actuators: per axle for "dc" and "ac", one
+        excitation for "dc-series"), "axle" (each axle cut on its own) or "common" (the worst
+        axle's cut for all six: the approximation of one main generator on a per-axle drive;
+        ``traction.TractionChain``)
     max_creep : |creep| above this on any axle stops the run as diverged [1]
     progress : called as progress(t, duration) about every 0.5 s simulated
 
@@ -89,7 +94,11 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
     [rad/s], ``wheel_torque`` (applied, at the wheel) [N m], ``motor_torque`` (air gap) [N m],
     ``torque_command`` (motor) [N m], ``creep_cut`` [1], ``position`` [m], ``friction_code``,
     ``wear_index`` [Pa], ``wear_regime``, ``wear_rate`` [kg/s], ``wear_rate_t_gamma`` [kg/s],
-    ``drive_<state>`` per drive state; and ``torque_request`` (n,) [N m, motor].
+    ``motor_current`` [A] (DC armature current; AC stator current amplitude, phase peak);
+    "dc"/"ac": ``drive_<state>`` per drive state, "ac" ``stator_frequency`` [Hz]; "dc-series"
+    (n,): ``bus_voltage`` [V], ``bus_current`` [A], ``excitation_emf`` [V] (the alternator's
+    open-circuit EMF, proportional to its field current), ``excitation_integrator`` [V]; and
+    ``torque_request`` (n,) [N m, motor].
     """
     from exuloco.model import ModelDivergence, build_locomotive, run
 
@@ -162,7 +171,7 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
         progress(sc.duration, sc.duration)
     series = _series(out, record, chain, every, origin, p)
     return Results(series.pop("t"), series, sc, drive=chain.kind, fidelity=fidelity, params=p,
-                   wall_time=wall, slip_control=slip_control)
+                   wall_time=wall, slip_control=chain.slip_control)
 
 
 def _series(out: dict, record: list, chain: TractionChain, every: int, origin: float,
@@ -177,7 +186,7 @@ def _series(out: dict, record: list, chain: TractionChain, every: int, origin: f
     if rows[-1] != len(t) - 1:
         rows = np.append(rows, len(t) - 1)
     sel = idx[rows]
-    x = np.stack([record[j][1] for j in sel])                     # (n, states, axles)
+    x = np.stack([record[j][1] for j in sel])                     # (n, circuit state shape)
     series = {"t": t[rows], "vehicle_speed": out["speed"][rows],
               "train_speed": out["train_speed"][rows]}
     for part in ("body", "bogie1", "bogie2"):
@@ -191,11 +200,9 @@ def _series(out: dict, record: list, chain: TractionChain, every: int, origin: f
     series["torque_request"] = np.array([record[j][2] for j in sel])
     series["torque_command"] = np.stack([record[j][3] for j in sel])
     series["creep_cut"] = np.stack([record[j][4] for j in sel])
-    drive = chain.drive
-    states = x.transpose(1, 0, 2).reshape(len(drive.state_names), -1)  # the batch layout
-    series["motor_torque"] = np.asarray(drive.torque(states)).reshape(len(x), AXLES)
-    for k, name in enumerate(drive.state_names):
-        series[f"drive_{name}"] = x[:, k, :]
+    # the circuit's own series: motor torque and current per axle, its shared states
+    motor_speeds = params.gear_ratio * series["angular_speed"]
+    series.update(chain.circuit.series(x, motor_speeds, series["torque_command"]))
     # the conditions the model applied (its friction provider on the same schedule), coded
     names = out["friction"][rows]
     series["friction_code"] = np.full(names.shape, -1, dtype=np.int16)

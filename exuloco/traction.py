@@ -30,20 +30,18 @@ Example
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from drives import (TRACTIVE_EFFORT_RATE, ACDrive, CreepController, CreepControllerParameters,
-                    DCDrive, EnvelopeParameters, EnvelopeTable, RampLimiter, compiled, creep)
+                    DCDrive, EnvelopeParameters, EnvelopeTable, RampLimiter, circuits, creep)
 from drives.creep_control import held_samples
-from drives.stepping import check_finite, euler_step, exponential_step, rk4_step
 from exuloco._fields import lookup
 from exuloco.parameters import LocomotiveParameters
 
 DRIVES = {"dc": DCDrive, "ac": ACDrive}
-#: Drive sub-step [s] and integrator by drive kind and fidelity (measured in drives/stepping.py:
-#: worst torque error against a 1-5 us reference with held inputs, 1 ms steps):
+#: Drive sub-step [s] and integrator of the per-axle drives by kind and fidelity
+#: (``drives.circuits``; measured in drives/stepping.py: worst torque error against a 1-5 us
+#: reference with held inputs, 1 ms steps):
 #: DC, RK4 one step per ms: 8.5e-5 % of a torque step (fastest pole -126 1/s);
 #: AC averaged, RK4 at 1 ms: 7e-2 % of a torque step, 7e-2 % in the step that leaves a
 #: voltage limit (exponential Euler has 16 % there); in the
@@ -54,10 +52,10 @@ DRIVES = {"dc": DCDrive, "ac": ACDrive}
 #: at 60-130 rad/s, 0.5 us reference) at half the cost.
 #: RK4 and Euler run compiled (``drives.compiled``: the same formulas, numba loops), which
 #: makes the sub-steps cheap: six AC drives over 2 ms in RK4 x 2 cost about 15 us.
-SUBSTEP_TIME = {("dc", "averaged"): 1e-3, ("ac", "averaged"): 1e-3, ("ac", "switching"): 5e-6}
-INTEGRATOR = {("dc", "averaged"): "rk4", ("ac", "averaged"): "rk4",
-              ("ac", "switching"): "euler"}
-STEPPERS = {"rk4": rk4_step, "exponential": exponential_step, "euler": euler_step}
+SUBSTEP_TIME, INTEGRATOR, STEPPERS = circuits.SUBSTEP_TIME, circuits.INTEGRATOR, circuits.STEPPERS
+#: slip control: each actuator's own cut ("axle", an inverter or converter per axle), or the
+#: worst cut of the locomotive for all axles ("common": one main generator for all motors);
+#: None: what the power circuit has (``slip_actuator``)
 SLIP_CONTROL = ("axle", "common")
 
 
@@ -72,12 +70,29 @@ def make_drive(kind: str, fidelity: str = "averaged"):
     return ACDrive(fidelity=fidelity)
 
 
+def slip_groups(circuit, slip_control: str | None) -> tuple:
+    """The axle groups that share one slip-control cut: the circuit's actuators (None), each
+    axle ("axle", only where the circuit has an actuator per axle) or all ("common")."""
+    if slip_control is None:
+        return circuit.actuator_groups
+    if slip_control not in SLIP_CONTROL:
+        raise ValueError(f"slip_control = {slip_control!r}; valid names: None, "
+                         + ", ".join(repr(k) for k in SLIP_CONTROL))
+    if slip_control == "common":
+        return (tuple(range(circuit.axles)),)
+    if circuit.slip_actuator != "axle":
+        raise ValueError(f"slip_control = 'axle' needs an actuator per axle; drive "
+                         f"{circuit.name!r} has one per {circuit.slip_actuator}: use None or "
+                         "'common'")
+    return tuple((a,) for a in range(circuit.axles))
+
+
 class TractionChain:
-    """Envelope, ramp, creep control and drives for ``axles`` identical axles.
+    """Envelope, ramp, creep control and the power circuit for ``axles`` identical axles.
 
     Parameters
     ----------
-    drive : "dc" | "ac"
+    drive : a power circuit by name, ``drives.circuits.CIRCUITS`` ("dc", "ac", "dc-series")
     axles : number of driven axles
     notch : throttle notch 0-8
     params : LocomotiveParameters (wheel radius [m], gear ratio [1])
@@ -86,21 +101,23 @@ class TractionChain:
     creep_control : False runs without the creep controller (torque = request)
     substep : sub-step of the drives [s] (default by drive, ``SUBSTEP_TIME``)
     integrator : "rk4" | "exponential" | "euler" (default by drive, ``INTEGRATOR``)
-    slip_control : "axle" (each axle's own cut: an inverter or a converter per axle) or
-        "common" (the largest cut applies to every axle: one main generator feeding all
-        motors, as on DC locomotives whose motors share the alternator-rectifier output)
+    slip_control : None (what the circuit has: per axle for "dc" and "ac", one excitation for
+        "dc-series"), "axle", or "common" (the largest cut applies to every axle: the
+        approximation of a shared main generator on a per-axle drive; "dc-series" models it)
     """
 
     def __init__(self, drive: str = "dc", axles: int = 6, notch: int = 8,
                  params: LocomotiveParameters | None = None, fidelity: str = "averaged",
                  controller: CreepControllerParameters | None = None, creep_control: bool = True,
                  substep: float | None = None, integrator: str | None = None,
-                 slip_control: str = "axle"):
+                 slip_control: str | None = None):
         self.kind = str(drive).lower()
         self.fidelity = fidelity
-        self.drive = make_drive(self.kind, fidelity)
-        self.params = p = params if params is not None else LocomotiveParameters()
         self.axles = int(axles)
+        self.circuit = circuits.make_circuit(self.kind, self.axles, fidelity, substep, integrator)
+        #: the per-axle drive of a "dc" or "ac" circuit (None for shared circuits)
+        self.drive = getattr(self.circuit, "drive", None)
+        self.params = p = params if params is not None else LocomotiveParameters()
         self.notch = notch
         # each axle gets its share of the locomotive's six-axle envelope, also on a rig
         self.envelope = EnvelopeParameters(wheel_radius=p.wheel_radius, gear_ratio=p.gear_ratio)
@@ -112,28 +129,17 @@ class TractionChain:
         # one controller law over the axle bank: its state arrays hold one entry per axle
         self.controller = CreepController(self.controller_params)
         self.creep_control = bool(creep_control)
-        if slip_control not in SLIP_CONTROL:
-            raise ValueError(f"slip_control = {slip_control!r}; valid names: "
-                             + ", ".join(repr(k) for k in SLIP_CONTROL))
-        self.slip_control = slip_control
-        self.substep = substep if substep is not None else SUBSTEP_TIME[(self.kind, fidelity)]
-        if not self.substep > 0:
-            raise ValueError(f"substep = {self.substep!r} s must be > 0")
-        self.integrator = integrator or INTEGRATOR[(self.kind, fidelity)]
-        self._step = lookup(STEPPERS, self.integrator, "drive integrator", "integrators")
-        # the compiled batch stepper where the drive has kernels (same results to round-off)
-        self._compiled = (self.integrator in compiled.METHODS) and compiled.supports(self.drive)
-        if self.integrator == "exponential" and not getattr(self.drive, "autonomous", True):
-            raise ValueError("integrator = 'exponential' needs an autonomous drive; the switching "
-                             "inverter's carrier makes it time-dependent: use 'rk4'")
+        self.groups = slip_groups(self.circuit, slip_control)
+        self.slip_control = slip_control if slip_control is not None else \
+            ("axle" if self.circuit.slip_actuator == "axle" else self.circuit.slip_actuator)
+        self._per_axle = all(len(g) == 1 for g in self.groups)
+        self.substep = getattr(self.circuit, "substep", None)
+        self.integrator = getattr(self.circuit, "integrator", "rk4")
         # the ramp acts on the locomotive's tractive effort; per motor torque it scales
         self.ramp = RampLimiter(TRACTIVE_EFFORT_RATE / self.envelope.axle_count * p.wheel_radius
                                 / p.gear_ratio)
-        self.vdc = self.drive.nominal_dc_link_voltage
         self._gear = p.gear_ratio
-        # the held inputs (torque command, motor speed, DC link), filled in place each step
-        self._u = np.empty((3, self.axles))
-        self._u[2] = self.vdc
+        self._omega_m = np.empty(self.axles)
         self._radius = p.wheel_radius
         self._floor = self.controller_params.speed_floor
         self._period = self.controller_params.sample_period
@@ -148,15 +154,11 @@ class TractionChain:
         self.command = np.full(self.axles, request)
         self.cut = np.zeros(self.axles)
         omega_m = self._gear * np.asarray(angular_speed, float)
-        self.x = np.column_stack([self.drive.initial_state(request, w, self.vdc) for w in omega_m])
+        self.x = self.circuit.initial_state(self.command, omega_m)
         self.t = 0.0
         self._next_sample = 0.0
-        self.torque = self._gear * self._motor_torque(self.x)
+        self.torque = self._gear * np.asarray(self.circuit.torque(self.x), dtype=float)
         return self.torque.copy()
-
-    def _motor_torque(self, x) -> np.ndarray:
-        return np.asarray(self.drive.torque(x), dtype=float)
-
 
     def sample(self, t: float, speed: float, creeps, samples: int = 1) -> None:
         """``samples`` controller samples from time t with the speed and the creeps held:
@@ -173,10 +175,13 @@ class TractionChain:
             samples, dt, np.ascontiguousarray(creeps, dtype=float), target, self.ramp.value,
             self.ramp.rate, ctl.integral, ctl.cut, *ctl.law_constants)
         self.cut = ctl.cut.copy()
-        if self.slip_control == "common":  # one actuator: the worst axle's cut for all
-            self.command = np.full(self.axles, self.request * (1.0 - float(self.cut.max())))
-        else:
+        if self._per_axle:
             self.command = self.request * (1.0 - self.cut)
+        else:  # one actuator per group: the group's worst cut for all its axles
+            command = np.empty(self.axles)
+            for group in self.groups:
+                command[list(group)] = self.request * (1.0 - float(self.cut[list(group)].max()))
+            self.command = command
 
     def advance(self, t_end: float, speed: float, angular_speed) -> np.ndarray:
         """Integrate from ``self.t`` to ``t_end`` with the mechanics of the step start; return
@@ -193,17 +198,9 @@ class TractionChain:
                 samples += 1
                 self._next_sample += self._period
             self.sample(self.t, speed, creep(omega, self._radius, speed, self._floor), samples)
-        n = max(1, math.ceil(h / self.substep - 1e-9))
-        u = self._u
-        u[0] = self.command
-        np.multiply(omega, self._gear, out=u[1])
-        if self._compiled:
-            x, mean_torque = compiled.step(self.drive, self.t, self.x, u, h, n, self.integrator)
-        else:
-            x, mean_torque = self._step(self.drive, self.t, self.x, u, h, n, average_torque=True)
-        if not math.isfinite(float(x.sum())):  # a NaN or inf anywhere; then name it
-            check_finite(self.drive, t_end, x)
-        self.drive.protect(t_end, x)  # the inverter's over-current trip stops the run
+        np.multiply(omega, self._gear, out=self._omega_m)
+        x, mean_torque = self.circuit.step(self.t, self.x, self.command, self._omega_m, h)
+        self.circuit.protect(t_end, x)  # a NaN, or a trip (the AC inverter's over-current)
         self.x, self.t = x, t_end
         self.torque = self._gear * mean_torque
         return self.torque

@@ -1,0 +1,167 @@
+"""Traction power circuits: how the locomotive's motors are fed, each topology a component.
+
+A power circuit takes the torque command of every axle and every motor's speed, held over a
+step, and returns each motor's step-mean torque; it owns its state and its integration. The
+traction chain (``exuloco.traction``) knows only this interface:
+
+* ``initial_state(commands, motor_speeds)``, ``step(t, x, commands, motor_speeds, dt)`` ->
+  (x, mean torque per axle), ``torque(x)``, ``protect(t, x)`` (raise on a fault or NaN);
+* ``series(xs, motor_speeds, commands)``: the recorded series of stacked states, at least
+  ``motor_torque`` [N m] and ``motor_current`` [A] per axle;
+* ``slip_actuator``: what one slip-control actuator acts on ("axle", "bogie",
+  "locomotive"), and ``actuator_groups``: the axles each actuator drives.
+
+Topologies, by name (``CIRCUITS``):
+
+* ``"dc"``: the paper's fixed-field DC motor with its own armature-current loop on every
+  axle (``drives.DCDrive``), a fast per-axle torque source, kept as the reference;
+* ``"ac"``: an inverter per axle with field-oriented control (``drives.ACDrive``, GE style);
+* ``"dc-series"``: six series motors in parallel on one main alternator, its excitation
+  shared (``drives.dc_series.SeriesCircuit``).
+
+A topology joins by a class with this interface and an entry here; ``"dc"`` and ``"ac"`` run
+on ``drives.compiled`` (the per-axle kernels), the others on ``drives.integrate`` with their own
+rates kernel, so no stepper branches over the variants.
+
+Example
+-------
+>>> import numpy as np
+>>> c = make_circuit("ac")
+>>> x = c.initial_state(np.full(6, 3000.0), np.full(6, 130.0))
+>>> x, torque = c.step(0.0, x, np.full(6, 3000.0), np.full(6, 130.0), 2e-3)
+>>> bool(np.allclose(torque, 3000.0, rtol=1e-6)), c.slip_actuator
+(True, 'axle')
+"""
+from __future__ import annotations
+
+import difflib
+import math
+
+import numpy as np
+
+from drives import compiled
+from drives.ac_drive import ACDrive
+from drives.dc_drive import DCDrive
+from drives.dc_series import SeriesCircuit
+from drives.stepping import check_finite, euler_step, exponential_step, rk4_step
+
+AXLES = 6
+#: drive sub-step [s] and integrator of the per-axle drives by (name, fidelity) (measured in
+#: drives/stepping.py; exuloco.traction's docs give the numbers)
+SUBSTEP_TIME = {("dc", "averaged"): 1e-3, ("ac", "averaged"): 1e-3, ("ac", "switching"): 5e-6}
+INTEGRATOR = {("dc", "averaged"): "rk4", ("ac", "averaged"): "rk4",
+              ("ac", "switching"): "euler"}
+STEPPERS = {"rk4": rk4_step, "exponential": exponential_step, "euler": euler_step}
+
+
+class AxleDrives:
+    """One identical drive per axle, each with its own converter and controller.
+
+    State: the drives' states as a (n_states, axles) array; stepped by ``drives.compiled``
+    where the drive has kernels (else the numpy ``drives.stepping`` integrators).
+    """
+
+    slip_actuator = "axle"
+
+    def __init__(self, name: str, drive, axles: int = AXLES, substep: float | None = None,
+                 integrator: str | None = None, fidelity: str = "averaged"):
+        self.name, self.drive, self.axles = name, drive, int(axles)
+        self.fidelity = fidelity
+        self.substep = substep if substep is not None else SUBSTEP_TIME[(name, fidelity)]
+        if not self.substep > 0:
+            raise ValueError(f"substep = {self.substep!r} s must be > 0")
+        self.integrator = integrator or INTEGRATOR[(name, fidelity)]
+        if self.integrator not in STEPPERS:
+            raise ValueError(f"unknown drive integrator {self.integrator!r}; valid integrators: "
+                             + ", ".join(repr(k) for k in STEPPERS))
+        self._step = STEPPERS[self.integrator]
+        self._compiled = (self.integrator in compiled.METHODS) and compiled.supports(drive)
+        if self.integrator == "exponential" and not getattr(drive, "autonomous", True):
+            raise ValueError("integrator = 'exponential' needs an autonomous drive; the switching "
+                             "inverter's carrier makes it time-dependent: use 'rk4'")
+        self.state_names = tuple(drive.state_names)
+        self.actuator_groups = tuple((a,) for a in range(self.axles))
+        self.vdc = drive.nominal_dc_link_voltage
+        self._u = np.empty((3, self.axles))
+        self._u[2] = self.vdc
+
+    def initial_state(self, commands, motor_speeds) -> np.ndarray:
+        """Each drive's steady state for its command [N m] at its motor speed [rad/s]."""
+        return np.column_stack([self.drive.initial_state(float(c), float(w), self.vdc)
+                                for c, w in zip(np.broadcast_to(commands, (self.axles,)),
+                                                motor_speeds)])
+
+    def step(self, t: float, x, commands, motor_speeds, dt: float):
+        """(x at t + dt, step-mean torques [N m]) with commands and speeds held."""
+        n = max(1, math.ceil(dt / self.substep - 1e-9))
+        u = self._u
+        u[0] = commands
+        u[1] = motor_speeds
+        if self._compiled:
+            return compiled.step(self.drive, t, x, u, dt, n, self.integrator)
+        return self._step(self.drive, t, x, u, dt, n, average_torque=True)
+
+    def torque(self, x) -> np.ndarray:
+        """Air-gap torques [N m] of a (n_states, axles) state."""
+        return np.asarray(self.drive.torque(x), dtype=float)
+
+    def protect(self, t: float, x) -> None:
+        """NaN check (naming state and axle) and the drive's own protection."""
+        if not math.isfinite(float(np.sum(x))):
+            check_finite(self.drive, t, x)
+        self.drive.protect(t, x)
+
+    def series(self, xs, motor_speeds, commands) -> dict:
+        """Recorded series of stacked states ``xs`` (n, n_states, axles): ``motor_torque`` [N m],
+        ``motor_current`` [A] (DC armature; AC stator current amplitude, phase peak),
+        ``drive_<state>`` per state, and for AC ``stator_frequency`` [Hz]."""
+        xs = np.asarray(xs)
+        n = len(xs)
+        flat = xs.transpose(1, 0, 2).reshape(len(self.state_names), -1)  # the batch layout
+        out = {"motor_torque": np.asarray(self.drive.torque(flat)).reshape(n, self.axles)}
+        if isinstance(self.drive, ACDrive):
+            out["motor_current"] = np.hypot(xs[:, 0], xs[:, 1])
+            u = np.array([np.ravel(commands), np.ravel(motor_speeds),
+                          np.full(flat.shape[1], self.vdc)])
+            w_e = self.drive.outputs(0.0, flat, u)[6]
+            out["stator_frequency"] = np.asarray(w_e).reshape(n, self.axles) / (2 * math.pi)
+        else:
+            out["motor_current"] = xs[:, 0].copy()
+        for k, name in enumerate(self.state_names):
+            out[f"drive_{name}"] = xs[:, k, :]
+        return out
+
+
+def _dc(axles, fidelity, substep, integrator):
+    if fidelity != "averaged":
+        raise ValueError(f"fidelity = {fidelity!r} applies to the AC drive only (the DC drive "
+                         "has no inverter)")
+    return AxleDrives("dc", DCDrive(), axles, substep, integrator, fidelity)
+
+
+def _ac(axles, fidelity, substep, integrator):
+    return AxleDrives("ac", ACDrive(fidelity=fidelity), axles, substep, integrator, fidelity)
+
+
+def _dc_series(axles, fidelity, substep, integrator):
+    if fidelity != "averaged":
+        raise ValueError(f"fidelity = {fidelity!r} applies to the AC drive only (the DC "
+                         "circuit has no inverter)")
+    if integrator not in (None, "rk4"):
+        raise ValueError(f"integrator = {integrator!r}: the dc-series circuit runs on RK4")
+    return SeriesCircuit(axles=axles, substep=1e-3 if substep is None else substep)
+
+
+#: the power-circuit topologies by name
+CIRCUITS = {"dc": _dc, "ac": _ac, "dc-series": _dc_series}
+
+
+def make_circuit(name: str, axles: int = AXLES, fidelity: str = "averaged",
+                 substep: float | None = None, integrator: str | None = None):
+    """The power circuit ``name`` (``CIRCUITS``) for ``axles`` motors."""
+    key = str(name).lower()
+    if key not in CIRCUITS:
+        close = difflib.get_close_matches(key, CIRCUITS, n=3)
+        raise KeyError(f"unknown drive {name!r}; drives: {', '.join(CIRCUITS)}"
+                       + (f" (did you mean {', '.join(close)}?)" if close else ""))
+    return CIRCUITS[key](int(axles), fidelity, substep, integrator)
