@@ -34,6 +34,7 @@ Example
 """
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import math
 
@@ -41,8 +42,13 @@ import numpy as np
 
 from drives import compiled
 from drives.ac_drive import ACDrive
-from drives.dc_drive import DCDrive
-from drives.dc_series import SeriesCircuit
+from drives.dc_drive import DCDrive, DCDriveParameters
+from drives.dc_motor import DCMotorParameters
+from drives.dc_series import MainAlternatorParameters, SeriesCircuit
+from drives.foc import FOCParameters
+from drives.induction_motor import InductionMotorParameters
+from drives.inverter import InverterParameters
+from drives.series_motor import SeriesMotorParameters
 from drives.stepping import check_finite, euler_step, exponential_step, rk4_step
 
 AXLES = 6
@@ -132,24 +138,47 @@ class AxleDrives:
         return out
 
 
-def _dc(axles, fidelity, substep, integrator):
+def split_parameters(options: dict | None, classes: dict, drive: str) -> dict:
+    """{argument name: parameter object} with the ``options`` overrides {field: value} placed
+    on the class that has the field; an unknown field raises ValueError naming it and the
+    valid fields (checked before any run); a bad value raises the class's own range error."""
+    options = dict(options or {})
+    out = {}
+    for arg, cls in classes.items():
+        names = {f.name for f in dataclasses.fields(cls)}
+        mine = {k: options.pop(k) for k in list(options) if k in names}
+        out[arg] = cls(**mine)
+    if options:
+        valid = sorted(f.name for cls in classes.values() for f in dataclasses.fields(cls))
+        raise ValueError(f"drive {drive!r} has no parameter {sorted(options)[0]!r}; valid: "
+                         + ", ".join(valid))
+    return out
+
+
+def _dc(axles, fidelity, substep, integrator, options):
     if fidelity != "averaged":
         raise ValueError(f"fidelity = {fidelity!r} applies to the AC drive only (the DC drive "
                          "has no inverter)")
-    return AxleDrives("dc", DCDrive(), axles, substep, integrator, fidelity)
+    p = split_parameters(options, {"motor": DCMotorParameters, "params": DCDriveParameters}, "dc")
+    return AxleDrives("dc", DCDrive(**p), axles, substep, integrator, fidelity)
 
 
-def _ac(axles, fidelity, substep, integrator):
-    return AxleDrives("ac", ACDrive(fidelity=fidelity), axles, substep, integrator, fidelity)
+def _ac(axles, fidelity, substep, integrator, options):
+    p = split_parameters(options, {"motor": InductionMotorParameters, "foc": FOCParameters,
+                                   "inverter": InverterParameters}, "ac")
+    return AxleDrives("ac", ACDrive(fidelity=fidelity, **p), axles, substep, integrator,
+                      fidelity)
 
 
-def _dc_series(axles, fidelity, substep, integrator):
+def _dc_series(axles, fidelity, substep, integrator, options):
     if fidelity != "averaged":
         raise ValueError(f"fidelity = {fidelity!r} applies to the AC drive only (the DC "
                          "circuit has no inverter)")
     if integrator not in (None, "rk4"):
         raise ValueError(f"integrator = {integrator!r}: the dc-series circuit runs on RK4")
-    return SeriesCircuit(axles=axles, substep=1e-3 if substep is None else substep)
+    p = split_parameters(options, {"motor": SeriesMotorParameters,
+                                   "alternator": MainAlternatorParameters}, "dc-series")
+    return SeriesCircuit(axles=axles, substep=1e-3 if substep is None else substep, **p)
 
 
 #: the power-circuit topologies by name
@@ -157,11 +186,14 @@ CIRCUITS = {"dc": _dc, "ac": _ac, "dc-series": _dc_series}
 
 
 def make_circuit(name: str, axles: int = AXLES, fidelity: str = "averaged",
-                 substep: float | None = None, integrator: str | None = None):
-    """The power circuit ``name`` (``CIRCUITS``) for ``axles`` motors."""
+                 substep: float | None = None, integrator: str | None = None,
+                 options: dict | None = None):
+    """The power circuit ``name`` (``CIRCUITS``) for ``axles`` motors; ``options``: parameter
+    overrides {field: value} of its components (e.g. ``{"excitation_time_constant": 0.1}``
+    for "dc-series", ``{"rotor_resistance_ratio": 1.2}`` for "ac")."""
     key = str(name).lower()
     if key not in CIRCUITS:
         close = difflib.get_close_matches(key, CIRCUITS, n=3)
         raise KeyError(f"unknown drive {name!r}; drives: {', '.join(CIRCUITS)}"
                        + (f" (did you mean {', '.join(close)}?)" if close else ""))
-    return CIRCUITS[key](int(axles), fidelity, substep, integrator)
+    return CIRCUITS[key](int(axles), fidelity, substep, integrator, options)

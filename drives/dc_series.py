@@ -32,6 +32,7 @@ Example
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,8 +41,8 @@ from scipy.optimize import brentq
 from drives import integrate
 from drives._kernel import kernel
 from drives._parameters import Parameters, param
-from drives.series_motor import (SeriesMotorParameters, current_for_torque,
-                                 incremental_resistance, series_motor, steady_current)
+from drives.series_motor import (SeriesMotorParameters, incremental_resistance, series_motor,
+                                 steady_current)
 
 AXLES = 6
 
@@ -72,12 +73,26 @@ class MainAlternatorParameters(Parameters):
 
 
 @kernel
+def bus_current_reference(commands, n, beta, ks, knee, max_current):
+    """n x the current whose series torque K(beta i) i is the mean of ``commands`` [N m]
+    (Froehlich in closed form: K_s beta i^2 = T (I_k + beta i)), each within max_current [A]."""
+    torque = 0.0
+    for i in range(n):
+        torque += commands[i]
+    torque = max(torque / n, 0.0)
+    current = (torque * beta + np.sqrt((torque * beta) ** 2 + 4 * ks * beta * torque * knee)) / (
+        2 * ks * beta)
+    return n * min(current, max_current)
+
+
+@kernel
 def series_circuit_rates(t, x, held, c, dx, torque):
-    """d/dt of (motor currents, EMF, integrator) and each motor's torque; ``held`` =
-    (bus current reference [A], motor speeds [rad/s] x n); ``c`` = ``SeriesCircuit.constants``."""
-    n = held.shape[0] - 1
+    """d/dt of (motor currents, EMF, integrator) and each motor's torque; ``held`` = (torque
+    commands [N m] x n, motor speeds [rad/s] x n); ``c`` = ``SeriesCircuit.constants``."""
+    n = held.shape[0] // 2
     beta, ks, knee, r, l_arm, l_field = c[0], c[1], c[2], c[3], c[4], c[5]
     r_c, e_max, tau_f, tau_exc, ceiling = c[6], c[7], c[8], c[9], c[10]
+    i_ref = bus_current_reference(held, n, beta, ks, knee, c[11])
     i_dc = 0.0
     for i in range(n):
         i_dc += x[i]
@@ -85,14 +100,14 @@ def series_circuit_rates(t, x, held, c, dx, torque):
     v_bus = e_g - r_c * max(i_dc, 0.0)
     s = 0.0
     for i in range(n):
-        w = held[1 + i]
+        w = held[n + i]
         rate, tq, _ = series_motor(x[i], v_bus, w, beta, ks, knee, r, l_arm, l_field)
         dx[i] = rate
         torque[i] = tq
         s += 1.0 / incremental_resistance(x[i], w, beta, ks, knee, r)
     gain = s / (1.0 + r_c * s)  # dI_dc / dE_g, quasi-static
     kp, ki = tau_f / (gain * tau_exc), 1.0 / (gain * tau_exc)
-    error = held[0] - i_dc
+    error = i_ref - i_dc
     u = z + kp * error
     u_lim = min(max(u, -ceiling), ceiling)
     de = (u_lim - e_g) / tau_f
@@ -130,23 +145,23 @@ class SeriesCircuit:
         self.actuator_groups = (tuple(range(self.axles)),)
         self.constants = np.array(self.motor.kernel_constants + (
             a.commutation_resistance, a.max_emf, a.field_time_constant,
-            a.excitation_time_constant, a.forcing * a.max_emf))
-        self._held = np.zeros(1 + self.axles)
+            a.excitation_time_constant, a.forcing * a.max_emf, a.max_motor_current))
+        self._held = np.zeros(2 * self.axles)
+        self._run = integrate.stepper(series_circuit_rates)
 
     # -- references --------------------------------------------------------------------------
     def current_reference(self, commands) -> float:
         """The bus current reference [A]: n x the current whose torque is the mean command,
-        within the excitation's current limit."""
-        torque = float(np.mean(commands))
-        per_motor = min(float(current_for_torque(self.motor, torque)),
-                        self.alternator.max_motor_current)
-        return self.axles * per_motor
+        within the excitation's current limit (``bus_current_reference``)."""
+        c = self.constants
+        return float(bus_current_reference(np.ascontiguousarray(commands, dtype=float),
+                                           self.axles, c[0], c[1], c[2], c[11]))
 
     def hold(self, commands, motor_speeds) -> np.ndarray:
-        """The held terms of a step: (bus current reference, motor speeds)."""
+        """The held terms of a step: (torque commands, motor speeds)."""
         held = self._held
-        held[0] = self.current_reference(commands)
-        held[1:] = motor_speeds
+        held[:self.axles] = commands
+        held[self.axles:] = motor_speeds
         return held
 
     # -- the state ---------------------------------------------------------------------------
@@ -174,10 +189,9 @@ class SeriesCircuit:
 
     def step(self, t: float, x, commands, motor_speeds, dt: float):
         """(x at t + dt, step-mean motor torques [N m]) with commands and speeds held."""
-        n = max(1, int(np.ceil(dt / self.substep - 1e-9)))
-        return integrate.step(series_circuit_rates, float(t), np.asarray(x, float),
-                              self.hold(commands, motor_speeds), self.constants, float(dt), n,
-                              0, self.axles)
+        n = max(1, math.ceil(dt / self.substep - 1e-9))
+        return self._run(float(t), x, self.hold(commands, motor_speeds), self.constants,
+                         float(dt), n, 0, self.axles)
 
     def derivatives(self, t: float, x, commands, motor_speeds) -> np.ndarray:
         """d/dt of the state for held commands and speeds (for tests and linearisation)."""

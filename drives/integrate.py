@@ -7,9 +7,11 @@ inputs: commands, motor speeds) and the constants ``c`` (float arrays). ``step``
 over one held-input step in ``substeps`` RK4 or forward-Euler sub-steps and returns the state
 and each axle's step-mean torque (RK4: the stages' quadrature, as ``drives.compiled``).
 
-The integrator is compiled once per rates kernel (numba specialises on the function passed;
-the rates kernels themselves are cached on disk, the specialisation costs about 0.5 s once
-per process). A new topology supplies its kernel; nothing here changes.
+The integrator is compiled once per rates kernel (``stepper(rates)``: a compiled function with
+the kernel bound, made once per process, about 0.5 s; the rates kernels themselves are cached
+on disk). Passing the kernel as an argument on every call would cost about 25 us a call in
+numba's typing of the function argument. A new topology supplies its kernel; nothing here
+changes.
 
 Example
 -------
@@ -18,7 +20,8 @@ Example
 ... def decay(t, x, held, c, dx, torque):
 ...     dx[0] = -c[0] * x[0]
 ...     torque[0] = x[0]
->>> x, mean = step(decay, 0.0, np.array([1.0]), np.zeros(0), np.array([2.0]), 1.0, 100, 0, 1)
+>>> run = stepper(decay)
+>>> x, mean = run(0.0, np.array([1.0]), np.zeros(0), np.array([2.0]), 1.0, 100, 0, 1)
 >>> round(float(x[0]), 6), round(float(mean[0]), 6)   # e^-2, (1 - e^-2)/2
 (0.135335, 0.432332)
 """
@@ -65,6 +68,20 @@ def step(rates, t, x, held, c, dt, substeps, method, axles):
     for a in range(axles):
         mean[a] /= substeps
     return xa, mean
+
+
+_STEPPERS: dict = {}
+
+
+def stepper(rates):
+    """``step`` with ``rates`` bound: ``run(t, x, held, c, dt, substeps, method, axles)``,
+    compiled once per process and kernel."""
+    if rates not in _STEPPERS:
+        @numba.njit
+        def run(t, x, held, c, dt, substeps, method, axles):
+            return step(rates, t, x, held, c, dt, substeps, method, axles)
+        _STEPPERS[rates] = run
+    return _STEPPERS[rates]
 
 
 def check_method(method: str) -> int:

@@ -56,7 +56,7 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
              output_step: float | None = None, controller: CreepControllerParameters | None = None,
              creep_control: bool = True, substep: float | None = None,
              integrator: str | None = None, slip_control: str | None = None,
-             max_creep: float = 0.5,
+             drive_params: dict | None = None, max_creep: float = 0.5,
              progress: Callable[[float, float], None] | None = None
              ) -> Results:
     """Run ``scenario`` with the ``drive`` on the locomotive ``params``; return ``Results``.
@@ -83,6 +83,9 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
         excitation for "dc-series"), "axle" (each axle cut on its own) or "common" (the worst
         axle's cut for all six: the approximation of one main generator on a per-axle drive;
         ``traction.TractionChain``)
+    drive_params : overrides {field: value} of the drive's parameters (the circuit's motor,
+        converter and controller dataclasses, e.g. ``{"excitation_time_constant": 0.1}`` for
+        "dc-series"); an unknown field or a value out of range is refused before the run
     max_creep : |creep| above this on any axle stops the run as diverged [1]
     progress : called as progress(t, duration) about every 0.5 s simulated
 
@@ -115,7 +118,7 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
     if not 0 < max_creep <= 10:
         raise ValueError(f"max_creep = {max_creep!r} is outside the allowed range (0, 10]")
     chain = TractionChain(drive, AXLES, sc.notch, p, fidelity, controller, creep_control, substep,
-                          integrator, slip_control)
+                          integrator, slip_control, drive_params)
 
     record: list = []
     failure: list = []
@@ -171,7 +174,8 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
         progress(sc.duration, sc.duration)
     series = _series(out, record, chain, every, origin, p)
     return Results(series.pop("t"), series, sc, drive=chain.kind, fidelity=fidelity, params=p,
-                   wall_time=wall, slip_control=chain.slip_control)
+                   wall_time=wall, slip_control=chain.slip_control,
+                   drive_params=dict(drive_params or {}))
 
 
 def _series(out: dict, record: list, chain: TractionChain, every: int, origin: float,

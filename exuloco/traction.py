@@ -104,17 +104,20 @@ class TractionChain:
     slip_control : None (what the circuit has: per axle for "dc" and "ac", one excitation for
         "dc-series"), "axle", or "common" (the largest cut applies to every axle: the
         approximation of a shared main generator on a per-axle drive; "dc-series" models it)
+    drive_params : parameter overrides of the circuit's components {field: value}
+        (``drives.circuits.make_circuit``)
     """
 
     def __init__(self, drive: str = "dc", axles: int = 6, notch: int = 8,
                  params: LocomotiveParameters | None = None, fidelity: str = "averaged",
                  controller: CreepControllerParameters | None = None, creep_control: bool = True,
                  substep: float | None = None, integrator: str | None = None,
-                 slip_control: str | None = None):
+                 slip_control: str | None = None, drive_params: dict | None = None):
         self.kind = str(drive).lower()
         self.fidelity = fidelity
         self.axles = int(axles)
-        self.circuit = circuits.make_circuit(self.kind, self.axles, fidelity, substep, integrator)
+        self.circuit = circuits.make_circuit(self.kind, self.axles, fidelity, substep, integrator,
+                                             drive_params)
         #: the per-axle drive of a "dc" or "ac" circuit (None for shared circuits)
         self.drive = getattr(self.circuit, "drive", None)
         self.params = p = params if params is not None else LocomotiveParameters()

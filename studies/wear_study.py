@@ -34,8 +34,11 @@ DRIVES = ("dc", "ac")
 #: run variants: label -> (drive, slip control). "dc-common": the DC drive with one main
 #: generator for all motors, so the worst axle's creep cut applies to all six (DC locomotives'
 #: power circuit); "dc" and "ac" cut each axle on its own (the paper's set-up)
-VARIANTS = {"dc": ("dc", "axle"), "ac": ("ac", "axle"), "dc-common": ("dc", "common")}
-DEFAULT_VARIANTS = ("dc", "ac", "dc-common")
+#: power circuit; "dc-series": six series motors on one main alternator, the DC locomotive's
+#: circuit itself (its one excitation is the slip-control actuator)
+VARIANTS = {"dc": ("dc", "axle"), "ac": ("ac", "axle"), "dc-common": ("dc", "common"),
+            "dc-series": ("dc-series", None)}
+DEFAULT_VARIANTS = ("dc", "ac", "dc-common", "dc-series")
 #: main comparison: Polach's wet set (it reaches the 4 % limit as the paper's DC model does);
 #: the paper's own Table 3 wet set as a check of what that set does
 SCENARIOS = ("dry-wet-polach", "dry-wet-dry-polach", "dry-wet-dry")
@@ -135,6 +138,15 @@ def claims(runs: dict, wet_dry: str, dry_wet: str) -> list[dict]:
                 "ours": f"wet steady traction per axle: DC {traction['dc']:.1f} kN, AC "
                         f"{traction['ac']:.1f} kN (AC/DC = {ratio:.3f}); paper DC 48.5, AC 57.4",
                 "agree": bool(1.1 <= ratio <= 1.2)})
+    if (dry_wet, "dc-series") in runs:
+        series = runs[(dry_wet, "dc-series")].phase_statistics()
+        t_series = series["wet steady"]["tangential_force_mean"].mean() / 1e3
+        r_series = traction["ac"] / t_series
+        out.append({"claim": "AC gives 10-20 % more traction than DC, DC as six series motors "
+                             "on one main alternator (dc-series)",
+                    "ours": f"wet steady traction per axle: DC series {t_series:.1f} kN, AC "
+                            f"{traction['ac']:.1f} kN (AC/DC = {r_series:.3f})",
+                    "agree": bool(1.1 <= r_series <= 1.2)})
     if (dry_wet, "dc-common") in runs:
         common = runs[(dry_wet, "dc-common")].phase_statistics()
         t_common = common["wet steady"]["tangential_force_mean"].mean() / 1e3
@@ -175,6 +187,19 @@ def claims(runs: dict, wet_dry: str, dry_wet: str) -> list[dict]:
                         f"{mass['dc']:.1f} g, AC {mass['ac']:.1f} g (AC/DC = "
                         f"{mass['ac'] / mass['dc']:.3f})",
                 "agree": bool(mass["ac"] > 1.3 * mass["dc"])})
+    if (wet_dry, "dc-series") in runs:
+        m_series = runs[(wet_dry, "dc-series")].wear_mass().sum() * 1e3
+        out.append({"claim": "AC wears about 60 % more rail overall than DC, DC as series "
+                             "motors on one alternator (dc-series)",
+                    "ours": f"wear mass after settling, {wet_dry}: DC series {m_series:.1f} g, "
+                            f"AC {mass['ac']:.1f} g (AC/DC = {mass['ac'] / m_series:.3f})",
+                    "agree": bool(mass["ac"] > 1.3 * m_series)})
+        settle_series = settling_time(runs[(dry_wet, "dc-series")], 10.0, 50.0)
+        out.append({"claim": "AC takes longer to settle after dry to wet than DC, DC as series "
+                             "motors (dc-series)",
+                    "ours": f"total traction within 2 % of its final value after DC series "
+                            f"{settle_series:.1f} s, AC {settle['ac']:.1f} s",
+                    "agree": bool(settle["ac"] > 1.2 * settle_series + 0.5)})
     if (wet_dry, "dc-common") in runs:
         m_common = runs[(wet_dry, "dc-common")].wear_mass().sum() * 1e3
         out.append({"claim": "AC wears about 60 % more rail overall than DC with one main "
@@ -208,7 +233,7 @@ def _table4(runs: dict, name: str) -> str:
             std = row["wear_index_std"] / N_PER_MM2
             worst = int(np.argmax(idx))
             rate = row["wear_rate_mean"] * 1e3 / 2
-            paper = PAPER_TABLE4[VARIANTS[d][0]].get(ph)
+            paper = PAPER_TABLE4.get(VARIANTS[d][0].split("-")[0], {}).get(ph)
             p_idx = f"{paper[0][0]} ± {paper[0][1]}" if paper else "–"
             p_rate = f"{paper[1][0]} ± {paper[1][1]}" if paper else "–"
             lines.append(f"| {ph} | {d.upper()} | {idx.mean():.2f} ± {std.mean():.2f} | "
@@ -324,6 +349,21 @@ DISCUSSION = """\
   rail power it was 14 %, inside the paper's 10-20 %. A physical DC power circuit (series
   motors on one alternator) is the next step (issue 10); until then this is an
   approximation, not an answer.
+- **The DC power circuit (`DC-SERIES`).** Six series motors in parallel on one rectified main
+  alternator whose excitation regulates the bus current with a closed-loop time constant of
+  {tau_exc} s (assumed: no public figure; drives/dc_series.py). In the wet the unloaded
+  leading axles spin faster, and their motors draw less current from the common bus by their
+  own back-EMF (a series motor's natural stiffness, about 2-4 in torque per speed); the
+  regulator gives the others more. With that, AC gives {series_gain} more traction in the wet
+  steady phase and wears {series_wear} more rail than this DC circuit (dry-wet-dry-polach),
+  not the paper's 10-20 % and 60 %: with the full traction demand from both, the circuit
+  changes little at the wheel, and the leading axles' creep stays nearer 3-4 % than held at
+  4 %. What differs is the settling: the paper's threshold controller, tuned for a fast
+  torque actuator, acts on this circuit through the excitation lag and on all six motors at
+  once, and the leading axles' creep hunts about the threshold at {series_hz} Hz
+  ({series_settle} to settle within 2 % against {ac_settle} s for AC). A slip control tuned
+  for the excitation (issue 11) is the physical remedy; the excitation time constant is swept
+  in docs/STUDY.md.
 - **Oscillation.** After dry to wet the traction of the limited axles oscillates near 2.5 Hz:
   that is the creep control loop (its crossover at the 4 % hold point is 2.45 Hz,
   docs/reports/controllers/), whose rate-limited torque restoring makes it cycle about the
@@ -359,8 +399,26 @@ def discussion(runs: dict, step: float) -> str:
     paper_text = "-" if paper is None else f"{paper.mean() / N_PER_MM2:.2f}"
     r = runs.get(("dry-wet-dry-polach", "dc"))
     peak = "-" if r is None else f"{r['wear_index'][r.window(20.0, 25.0)].max() / N_PER_MM2:.2f}"
+    series = stat("dry-wet-polach", "dc-series", "wet steady", "tangential_force_mean")
+    series_gain = "-" if ac is None or series is None else \
+        f"{100 * (ac.sum() / series.sum() - 1):.1f} %"
+    masses = {v: runs[("dry-wet-dry-polach", v)].wear_mass().sum()
+              for v in ("ac", "dc-series") if ("dry-wet-dry-polach", v) in runs}
+    series_wear = "-" if len(masses) < 2 else \
+        f"{100 * (masses['ac'] / masses['dc-series'] - 1):.1f} %"
+    rs, ra = runs.get(("dry-wet-polach", "dc-series")), runs.get(("dry-wet-polach", "ac"))
+    series_hz = "-" if rs is None else f"{dominant_frequency(rs, (20.0, 50.0), axle=3):.2f}"
+    settle = lambda r: "-" if r is None else settling_time(r, 10.0, 50.0)
+    s_series = settle(rs)
+    series_settle = (s_series if isinstance(s_series, str) else
+                     "not" if not np.isfinite(s_series) else f"{s_series:.1f} s")
+    ac_settle = settle(ra) if isinstance(settle(ra), str) else f"{settle(ra):.1f}"
+    from drives.dc_series import MainAlternatorParameters
     return DISCUSSION.format(common_gain=gain, paper_wet_steady=paper_text, peak=peak,
-                             step_ms=step * 1e3)
+                             step_ms=step * 1e3, series_gain=series_gain,
+                             series_wear=series_wear, series_hz=series_hz,
+                             series_settle=series_settle, ac_settle=ac_settle,
+                             tau_exc=MainAlternatorParameters().excitation_time_constant)
 
 
 def main(argv=None) -> int:

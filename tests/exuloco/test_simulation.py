@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from drives import tractive_effort
+from drives.series_motor import SeriesMotorParameters
 from exuloco import SimulationDiverged, simulate
 from exuloco.cli import main as cli_main
 from exuloco.defaults import DEFAULT_STEP
@@ -218,3 +219,59 @@ def test_start_holds_across_speeds(drive, speed_kmh):
     creep = r["creep"]
     assert np.all(np.abs(creep - creep[0]) < 1e-4)
     assert np.all(np.abs(creep) < r.params.creep_threshold) and r["creep_cut"].max() == 0.0
+
+
+@pytest.fixture(scope="module")
+def wet_series():
+    return simulate(SHORT_WET, drive="dc-series")
+
+
+def test_series_circuit_run_records_its_circuit_and_balances_momentum(wet_series, tmp_path):
+    """dc-series in the coupled run: one excitation for all six motors (slip control common),
+    the bus and excitation series, motor currents in the JSON phases, momentum balanced."""
+    r = wet_series
+    assert r.slip_control == "locomotive"
+    for name in ("bus_voltage", "bus_current", "excitation_emf"):
+        assert r[name].shape == r.t.shape and np.all(np.isfinite(r[name]))
+    current = r["motor_current"]
+    assert current.shape == (len(r.t), 6)
+    np.testing.assert_allclose(current.sum(axis=1), r["bus_current"], rtol=1e-12)
+    # the motors' torque is their series characteristic of their current
+    m = SeriesMotorParameters()
+    k = m.saturated_flux_constant * current / (m.saturation_current + current)
+    np.testing.assert_allclose(r["motor_torque"], k * current, rtol=1e-12)
+    # every axle's command is the same (one actuator)
+    np.testing.assert_allclose(r["torque_command"], r["torque_command"][:, :1].repeat(6, 1),
+                               rtol=1e-12)
+    force = r["tangential_force"].sum(axis=1) - PRESET_LOAD_FORCE
+    for t0, t1 in ((0.6, 1.0), (1.2, 3.8)):
+        w = r.window(t0, t1)
+        impulse = np.trapezoid(force[w], r.t[w])
+        P = momentum(r)[w]
+        scale = np.trapezoid(np.abs(r["tangential_force"].sum(axis=1)[w]), r.t[w])
+        assert abs(impulse - (P[-1] - P[0])) < 0.01 * scale
+    summary = r.summary()
+    assert summary["drive"] == "dc-series"
+    for row in summary["phases"].values():
+        assert len(row["motor_current_A_mean"]) == 6
+    r.save(tmp_path)
+    assert json.loads((tmp_path / "summary.json").read_text())["slip_control"] == "locomotive"
+
+
+def test_series_circuit_slipping_axles_lose_current_by_their_back_emf(wet_series):
+    """In the wet, the unloaded leading axles (1, 4) spin faster: their series motors draw less
+    current than the others from the same bus, before any cut (their creep stays below the
+    4 % threshold here, held by the circuit's own stiffness and the current regulation)."""
+    r = wet_series
+    late = r.window(3.0, 4.0)
+    current = r["motor_current"][late].mean(axis=0)
+    creep = r["creep"][late].mean(axis=0)
+    assert creep[0] > creep[1] and creep[3] > creep[4]
+    assert current[0] < current[1] and current[3] < current[4]
+
+
+def test_series_circuit_refuses_per_axle_slip_control():
+    with pytest.raises(ValueError, match="slip_control = 'axle' needs an actuator per axle"):
+        simulate(SHORT_WET, drive="dc-series", slip_control="axle")
+    with pytest.raises(ValueError, match="fidelity"):
+        simulate(SHORT_WET, drive="dc-series", fidelity="switching")
