@@ -19,9 +19,9 @@ os.environ.setdefault("EXUDYN_NO_USER_SETTINGS", "1")
 from exuloco import simulate  # noqa: E402
 from exuloco.scenario import Scenario, scenario  # noqa: E402
 
-CASES = [("dry-wet-dry-polach", "dc", "averaged"), ("dry-wet-dry-polach", "ac", "averaged"),
-         ("dry-wet-polach", "dc", "averaged"), ("dry-wet-polach", "ac", "averaged"),
-         ("dry-wet-dry", "dc", "averaged"), ("dry-wet-dry", "ac", "averaged")]
+CASES = [(name, drive, "averaged") for name in ("dry-wet-dry-polach", "dry-wet-polach",
+                                                "dry-wet-dry")
+         for drive in ("dc", "ac", "dc-series", "ac-bogie")]
 
 
 def main(argv=None) -> None:
@@ -34,8 +34,16 @@ def main(argv=None) -> None:
     cases = list(CASES)
     if args.switching:
         cases.append(("dry-wet-dry-polach", "ac", "switching"))
-    print(f"{'scenario':>20s} {'drive':>5s} {'fidelity':>9s} {'sim s':>6s} {'solver s':>9s} "
+    print(f"{'scenario':>20s} {'drive':>9s} {'fidelity':>9s} {'sim s':>6s} {'solver s':>9s} "
           f"{'total s':>8s} {'wall/sim':>9s}")
+    # warm-up: the circuits on drives.integrate compile their stepper once per process
+    # (about 1 s); the timed runs below exclude it, the warm-up time is printed
+    for drive in dict.fromkeys(d for _, d, _ in cases):
+        probe = Scenario("warm-up", initial_speed=12.5, duration=0.2,
+                         load_force=scenario(cases[0][0]).load_force, settling_time=0.0)
+        t0 = time.perf_counter()
+        simulate(probe, drive=drive)
+        print(f"  warm-up {drive}: {time.perf_counter() - t0:.2f} s (build, compile, 0.2 s run)")
     for name, drive, fidelity in cases:
         sc = scenario(name)
         if fidelity == "switching" and args.duration:  # dry rail, no settling: a speed probe
@@ -44,7 +52,7 @@ def main(argv=None) -> None:
         t0 = time.perf_counter()
         r = simulate(sc, drive=drive, fidelity=fidelity)
         total = time.perf_counter() - t0
-        print(f"{name:>20s} {drive:>5s} {fidelity:>9s} {r.simulated_time:6.0f} "
+        print(f"{name:>20s} {drive:>9s} {fidelity:>9s} {r.simulated_time:6.0f} "
               f"{r.wall_time:9.2f} {total:8.2f} {total / r.simulated_time:9.4f}", flush=True)
 
 

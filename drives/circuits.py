@@ -17,7 +17,9 @@ Topologies, by name (``CIRCUITS``):
   axle (``drives.DCDrive``), a fast per-axle torque source, kept as the reference;
 * ``"ac"``: an inverter per axle with field-oriented control (``drives.ACDrive``, GE style);
 * ``"dc-series"``: six series motors in parallel on one main alternator, its excitation
-  shared (``drives.dc_series.SeriesCircuit``).
+  shared (``drives.dc_series.SeriesCircuit``);
+* ``"ac-bogie"``: an inverter per bogie, three induction motors in parallel on its voltage
+  and frequency (``drives.ac_bogie.BogieInverterCircuit``, EMD SD70MAC style).
 
 A topology joins by a class with this interface and an entry here; ``"dc"`` and ``"ac"`` run
 on ``drives.compiled`` (the per-axle kernels), the others on ``drives.integrate`` with their own
@@ -41,6 +43,7 @@ import math
 import numpy as np
 
 from drives import compiled
+from drives.ac_bogie import BogieInverterCircuit
 from drives.ac_drive import ACDrive
 from drives.dc_drive import DCDrive, DCDriveParameters
 from drives.dc_motor import DCMotorParameters
@@ -181,8 +184,22 @@ def _dc_series(axles, fidelity, substep, integrator, options):
     return SeriesCircuit(axles=axles, substep=1e-3 if substep is None else substep, **p)
 
 
+def _ac_bogie(axles, fidelity, substep, integrator, options):
+    if fidelity != "averaged":
+        raise ValueError(f"fidelity = {fidelity!r}: the ac-bogie circuit has the averaged "
+                         "inverter only")
+    if integrator not in (None, "rk4"):
+        raise ValueError(f"integrator = {integrator!r}: the ac-bogie circuit runs on RK4")
+    options = dict(options or {})
+    speed_reference = options.pop("speed_reference", "mean")
+    p = split_parameters(options, {"motor": InductionMotorParameters, "foc": FOCParameters,
+                                   "inverter": InverterParameters}, "ac-bogie")
+    return BogieInverterCircuit(axles=axles, speed_reference=speed_reference,
+                                substep=1e-3 if substep is None else substep, **p)
+
+
 #: the power-circuit topologies by name
-CIRCUITS = {"dc": _dc, "ac": _ac, "dc-series": _dc_series}
+CIRCUITS = {"dc": _dc, "ac": _ac, "dc-series": _dc_series, "ac-bogie": _ac_bogie}
 
 
 def make_circuit(name: str, axles: int = AXLES, fidelity: str = "averaged",

@@ -54,7 +54,7 @@ CONVENIENCES = ("speed_kmh", "wet_condition", "wet_patch_length_m")
 RUN_NAMES = ("drive", "fidelity")
 #: simulate() keyword options a case may set: name -> check(value) raising ValueError
 OPTION_NAMES = ("step", "output_step", "max_creep", "creep_control")
-DRIVES = ("dc", "ac", "dc-series")
+DRIVES = ("dc", "ac", "dc-series", "ac-bogie")
 FIDELITIES = ("averaged", "switching")
 
 

@@ -24,6 +24,7 @@ from exuloco import LocomotiveParameters  # noqa: E402
 from exuloco.io import save_figure, write_text  # noqa: E402
 from exuloco.rig import LEADING_AXLE_LOAD_TRANSFER, run_rig  # noqa: E402
 from studies import _ac_drive_checks as checks  # noqa: E402
+from studies import _circuit_stiffness as stiffness  # noqa: E402
 from studies.controller_design import (AC_INVERTER_DELAY, CONDITIONS, DC_CONVERTER_DELAY,  # noqa: E402
                                        DRIVES, SPEED, creep_loop, current_loop,
                                        drive_torque_response, leading_axle_load, make_rig,
@@ -482,6 +483,77 @@ def ac_robustness(out: Path, quick: bool = False) -> dict:
     return dict(lines=lines, summary=summary, figures=figures)
 
 
+def circuit_stiffness(rig, points) -> dict:
+    """Section 2c: each circuit's stiffness at the study point and the wheel's spin pole past
+    the adhesion peak on every condition (the falling-side operating points)."""
+    torque, motor_speed = study_point()
+    v = SPEED
+    force = torque * rig.setup.gear_ratio / rig.setup.wheel_radius  # the request at the rail
+    n_series = stiffness.series_stiffness(torque, motor_speed)
+    n_im, slip = stiffness.induction_stiffness(torque, motor_speed)
+    circuits = [("torque source: dc (paper) and ac per axle (FOC)", 0.0),
+                ("dc-series: series motor, one of six on the regulated bus", n_series),
+                ("induction motor at fixed frequency (an inverter per bogie)", n_im)]
+    rows = []
+    for label, n in circuits:
+        k_m = n * force / v
+        for pt in points:
+            if pt.side != "falling":
+                continue
+            slope = pt.slope / v  # dF/dv_s [N/(m/s)]
+            pole = stiffness.wheel_pole(k_m, slope, rig.setup.wheel_radius,
+                                        rig.setup.spin_inertia)
+            rows.append(dict(circuit=label, n=n, k_m=k_m, condition=pt.condition,
+                             creep=pt.creep, slope=slope, pole=pole))
+    return dict(rows=rows, n_series=n_series, n_stiff_bus=stiffness.series_stiff_bus(
+        torque, motor_speed), n_im=n_im, slip=slip, force=force, torque=torque)
+
+
+def _stiffness_lines(st: dict) -> list:
+    lines = [
+        "## 2c. Torque-speed stiffness of the power circuits and the wheel past the peak",
+        "",
+        "A wheel that slips past the adhesion peak has the spin mode "
+        "lambda = -(k_m + dF/dv_s) R^2 / J: the contact's falling slope dF/dv_s < 0 drives "
+        "it, the motor's stiffness k_m = n F / v (n = -(dT/T)/(dw/w)) holds it "
+        "(POWER_CIRCUITS.md 4.7). Stiffness at the study point "
+        f"({st['torque']:.0f} N m per motor, {st['force'] / 1e3:.1f} kN at the rail, 45 km/h):",
+        "",
+        f"* torque source (the paper's DC drive, the AC drive per axle): n = 0 within the "
+        "current-loop bandwidth;",
+        f"* series motor: n = {st['n_series']:.2f} for one of six on the excitation-regulated "
+        f"bus (the circuit's own steady states), {st['n_stiff_bus']:.2f} on a stiff bus "
+        "((1 + m)/(m + rho), m the Froehlich saturation exponent);",
+        f"* induction motor at fixed stator frequency: n = {st['n_im']:.0f} at slip "
+        f"{100 * st['slip']:.3f} % (about 1/s: the motor's torque falls to zero within a "
+        "few per cent of speed).",
+        "",
+        "| circuit | n | k_m [kN/(m/s)] | condition | creep [%] (2 x peak) | dF/dv_s "
+        "[kN/(m/s)] | wheel pole [1/s] | open-loop |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in st["rows"]:
+        lines.append(f"| {r['circuit']} | {r['n']:.2f} | {r['k_m'] / 1e3:.1f} | "
+                     f"{r['condition']} | {100 * r['creep']:.2f} | {r['slope'] / 1e3:.2f} | "
+                     f"{r['pole']:+.2f} | {'stable' if r['pole'] < 0 else 'unstable'} |")
+    held = {}
+    for r in st["rows"]:
+        held.setdefault(r["circuit"], []).append(r["condition"] if r["pole"] < 0 else None)
+    text = "; ".join(f"{c}: {', '.join(x for x in conds if x) or 'none'}"
+                     for c, conds in held.items())
+    lines += [
+        "",
+        f"Which circuits hold a wheel past the peak without the controller (by set): {text}. "
+        "The torque sources need the creep controller to stabilise past the peak (section 3); "
+        "the series motor holds where its stiffness exceeds the contact's falling slope; the "
+        "induction motor at a fixed frequency holds on every set, which is why an inverter "
+        "shared by a bogie need not cut the others when one axle slips. The AC drive per axle "
+        "under FOC has no such stiffness.",
+        "",
+    ]
+    return lines
+
+
 def _detuning_extremes(rows: list) -> list:
     """Per operating point: (text, lowest and highest estimate error [%], torque error at
     each [%], q of the exact controller)."""
@@ -786,6 +858,7 @@ def _markdown(p, loops, creep, cuts, metrics, wet_rows, times, quick, elapsed, f
         "sits among, and the AC controller design the paper does not give.",
         "",
         *robust["lines"],
+        *_stiffness_lines(circuit_stiffness(rig, operating_points(rig))),
         "## 3. Creep loop",
         "",
         "Operating points at 45 km/h: on the stable side where the rig runs (the creep that "

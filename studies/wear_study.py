@@ -36,9 +36,10 @@ DRIVES = ("dc", "ac")
 #: power circuit); "dc" and "ac" cut each axle on its own (the paper's set-up)
 #: power circuit; "dc-series": six series motors on one main alternator, the DC locomotive's
 #: circuit itself (its one excitation is the slip-control actuator)
+#: "ac-bogie": an inverter per bogie, three induction motors on its voltage and frequency
 VARIANTS = {"dc": ("dc", "axle"), "ac": ("ac", "axle"), "dc-common": ("dc", "common"),
-            "dc-series": ("dc-series", None)}
-DEFAULT_VARIANTS = ("dc", "ac", "dc-common", "dc-series")
+            "dc-series": ("dc-series", None), "ac-bogie": ("ac-bogie", None)}
+DEFAULT_VARIANTS = ("dc", "ac", "dc-common", "dc-series", "ac-bogie")
 #: main comparison: Polach's wet set (it reaches the 4 % limit as the paper's DC model does);
 #: the paper's own Table 3 wet set as a check of what that set does
 SCENARIOS = ("dry-wet-polach", "dry-wet-dry-polach", "dry-wet-dry")
@@ -147,6 +148,16 @@ def claims(runs: dict, wet_dry: str, dry_wet: str) -> list[dict]:
                     "ours": f"wet steady traction per axle: DC series {t_series:.1f} kN, AC "
                             f"{traction['ac']:.1f} kN (AC/DC = {r_series:.3f})",
                     "agree": bool(1.1 <= r_series <= 1.2)})
+    if (dry_wet, "dc-series") in runs and (dry_wet, "ac-bogie") in runs:
+        bogie = runs[(dry_wet, "ac-bogie")].phase_statistics()
+        t_bogie = bogie["wet steady"]["tangential_force_mean"].mean() / 1e3
+        r_bogie = t_bogie / t_series
+        out.append({"claim": "AC gives 10-20 % more traction than DC, as locomotives are built: "
+                             "an inverter per bogie (ac-bogie) against series motors on one "
+                             "alternator (dc-series)",
+                    "ours": f"wet steady traction per axle: AC per bogie {t_bogie:.1f} kN, DC "
+                            f"series {t_series:.1f} kN (AC/DC = {r_bogie:.3f})",
+                    "agree": bool(1.1 <= r_bogie <= 1.2)})
     if (dry_wet, "dc-common") in runs:
         common = runs[(dry_wet, "dc-common")].phase_statistics()
         t_common = common["wet steady"]["tangential_force_mean"].mean() / 1e3
@@ -200,6 +211,13 @@ def claims(runs: dict, wet_dry: str, dry_wet: str) -> list[dict]:
                     "ours": f"total traction within 2 % of its final value after DC series "
                             f"{settle_series:.1f} s, AC {settle['ac']:.1f} s",
                     "agree": bool(settle["ac"] > 1.2 * settle_series + 0.5)})
+    if (wet_dry, "dc-series") in runs and (wet_dry, "ac-bogie") in runs:
+        m_bogie = runs[(wet_dry, "ac-bogie")].wear_mass().sum() * 1e3
+        out.append({"claim": "AC wears about 60 % more rail overall than DC, as locomotives are "
+                             "built (ac-bogie against dc-series)",
+                    "ours": f"wear mass after settling, {wet_dry}: AC per bogie {m_bogie:.1f} g, "
+                            f"DC series {m_series:.1f} g (AC/DC = {m_bogie / m_series:.3f})",
+                    "agree": bool(m_bogie > 1.3 * m_series)})
     if (wet_dry, "dc-common") in runs:
         m_common = runs[(wet_dry, "dc-common")].wear_mass().sum() * 1e3
         out.append({"claim": "AC wears about 60 % more rail overall than DC with one main "
@@ -364,6 +382,20 @@ DISCUSSION = """\
   ({series_settle} to settle within 2 % against {ac_settle} s for AC). A slip control tuned
   for the excitation (issue 11) is the physical remedy; the excitation time constant is swept
   in docs/STUDY.md.
+- **The AC locomotive with an inverter per bogie (`AC-BOGIE`).** Three induction motors on one
+  voltage and frequency are stiff in speed (torque about 1/slip, slip {bogie_slip} % here): the
+  three wheelsets of a bogie are held at nearly the same speed, so they share the creep and
+  the adhesion decides how the torque splits, the loaded trailing axles taking more. In the
+  wet no axle reaches the threshold: the leading axles' creep is {bogie_creep} % against 4 %
+  held with an inverter per axle, the locomotive pulls {bogie_gain} more than the DC series
+  circuit and {bogie_vs_ac} more than AC per axle, and wears {bogie_wear} of the DC series
+  circuit's rail (dry-wet-dry-polach). This is the AC advantage the literature reports, from
+  the circuit's physics, but its size on this model at 45 km/h differs: the traction gain is
+  small because the per-axle controllers already use most of the wet adhesion, and the wear
+  gain is large because the bogie's stiff coupling spreads the creep evenly instead of holding
+  the leading axles at the 4 % threshold. Equal wheel diameters are assumed here; a mismatch of dr/r splits a bogie's
+  torque by about (dr/r)/slip (tested in tests/drives/test_ac_bogie.py), which the coupled
+  model does not yet take as a parameter.
 - **Oscillation.** After dry to wet the traction of the limited axles oscillates near 2.5 Hz:
   that is the creep control loop (its crossover at the 4 % hold point is 2.45 Hz,
   docs/reports/controllers/), whose rate-limited torque restoring makes it cycle about the
@@ -413,8 +445,31 @@ def discussion(runs: dict, step: float) -> str:
     series_settle = (s_series if isinstance(s_series, str) else
                      "not" if not np.isfinite(s_series) else f"{s_series:.1f} s")
     ac_settle = settle(ra) if isinstance(settle(ra), str) else f"{settle(ra):.1f}"
+    bogie = stat("dry-wet-polach", "ac-bogie", "wet steady", "tangential_force_mean")
+    bogie_creep = stat("dry-wet-polach", "ac-bogie", "wet steady", "creep_mean")
+    bogie_gain = "-" if bogie is None or series is None else \
+        f"{100 * (bogie.sum() / series.sum() - 1):.1f} %"
+    bogie_vs_ac = "-" if bogie is None or ac is None else \
+        f"{100 * (bogie.sum() / ac.sum() - 1):.1f} %"
+    if ("dry-wet-dry-polach", "ac-bogie") in runs and "dc-series" in masses:
+        ratio = runs[("dry-wet-dry-polach", "ac-bogie")].wear_mass().sum() / masses["dc-series"]
+        bogie_wear = f"{100 * ratio:.0f} %"
+    else:
+        bogie_wear = "-"
+    rb = runs.get(("dry-wet-polach", "ac-bogie"))
+    if rb is not None and "stator_frequency" in rb.series:
+        i = rb.window(5.0, 10.0)
+        f = float(rb["stator_frequency"][i, 0].mean())
+        w = float(rb["angular_speed"][i, 0].mean()) * rb.params.gear_ratio
+        bogie_slip = f"{100 * (1 - 2 * w / (2 * np.pi * f)):.2f}"
+    else:
+        bogie_slip = "-"
+    creep_text = "-" if bogie_creep is None else \
+        f"{100 * bogie_creep[0]:.2f} / {100 * bogie_creep[3]:.2f}"
     from drives.dc_series import MainAlternatorParameters
-    return DISCUSSION.format(common_gain=gain, paper_wet_steady=paper_text, peak=peak,
+    return DISCUSSION.format(bogie_slip=bogie_slip, bogie_creep=creep_text,
+                             bogie_gain=bogie_gain, bogie_vs_ac=bogie_vs_ac,
+                             bogie_wear=bogie_wear,common_gain=gain, paper_wet_steady=paper_text, peak=peak,
                              step_ms=step * 1e3, series_gain=series_gain,
                              series_wear=series_wear, series_hz=series_hz,
                              series_settle=series_settle, ac_settle=ac_settle,

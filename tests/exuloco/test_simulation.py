@@ -275,3 +275,25 @@ def test_series_circuit_refuses_per_axle_slip_control():
         simulate(SHORT_WET, drive="dc-series", slip_control="axle")
     with pytest.raises(ValueError, match="fidelity"):
         simulate(SHORT_WET, drive="dc-series", fidelity="switching")
+
+
+def test_bogie_inverter_run_shares_creep_within_a_bogie_and_balances_momentum():
+    """ac-bogie in the coupled run: one actuator per bogie, stator frequency per bogie, the
+    three axles of a bogie held near one creep by the shared frequency, momentum balanced."""
+    r = simulate(SHORT_WET, drive="ac-bogie")
+    assert r.slip_control == "bogie"
+    f = r["stator_frequency"]
+    np.testing.assert_allclose(f[:, :3], f[:, :1].repeat(3, 1), rtol=1e-12)
+    np.testing.assert_allclose(f[:, 3:], f[:, 3:4].repeat(3, 1), rtol=1e-12)
+    late = r.window(3.0, 4.0)
+    creep = r["creep"][late].mean(axis=0)
+    assert np.ptp(creep[:3]) < 0.25 * creep[:3].mean()
+    assert creep.max() < 0.04  # no axle reaches the threshold: the bogie shares it
+    force = r["tangential_force"].sum(axis=1) - PRESET_LOAD_FORCE
+    for t0, t1 in ((0.6, 1.0), (1.2, 3.8)):
+        w = r.window(t0, t1)
+        impulse = np.trapezoid(force[w], r.t[w])
+        P = momentum(r)[w]
+        scale = np.trapezoid(np.abs(r["tangential_force"].sum(axis=1)[w]), r.t[w])
+        assert abs(impulse - (P[-1] - P[0])) < 0.01 * scale
+    assert len(r.summary()["phases"]["wet"]["motor_current_A_mean"]) == 6
