@@ -41,6 +41,9 @@ from drives.inverter import InverterParameters, limited_voltage
 
 MOTORS_PER_BOGIE = 3
 SPEED_REFERENCES = ("mean", "min")
+#: [1] the largest wheel-diameter mismatch accepted (relative; wheel-lathe tolerances within a
+#: bogie are a few mm on 1016 mm, about 0.3 %; 5 % is a grossly worn set)
+MAX_MISMATCH = 0.05
 
 
 def parallel_machine(motor: InductionMotorParameters, count: int) -> InductionMotorParameters:
@@ -110,6 +113,8 @@ class BogieInverterCircuit:
     axles : 6 (two bogies of three)
     speed_reference : "mean" | "min" (see the module docstring)
     substep : RK4 sub-step [s]
+    wheel_diameter_mismatch : relative diameter deficit of the first axle of each bogie
+        (axles 1 and 4) against the others, [-0.05, 0.05]
     """
 
     name = "ac-bogie"
@@ -117,7 +122,19 @@ class BogieInverterCircuit:
 
     def __init__(self, motor: InductionMotorParameters | None = None,
                  foc: FOCParameters | None = None, inverter: InverterParameters | None = None,
-                 axles: int = 6, speed_reference: str = "mean", substep: float = 1e-3):
+                 axles: int = 6, speed_reference: str = "mean", substep: float = 1e-3,
+                 wheel_diameter_mismatch: float = 0.0):
+        if not (isinstance(wheel_diameter_mismatch, (int, float))
+                and abs(wheel_diameter_mismatch) <= MAX_MISMATCH):
+            raise ValueError(f"wheel_diameter_mismatch = {wheel_diameter_mismatch!r} is outside "
+                             f"the allowed range [-{MAX_MISMATCH}, {MAX_MISMATCH}] (relative)")
+        #: each axle's motor speed over the one the mechanics give: the first axle of each
+        #: bogie has wheels smaller by ``wheel_diameter_mismatch`` (relative), so at one creep
+        #: it turns 1/(1 - d) faster (the mechanics keep the nominal radius: the force
+        #: conversion is off by d, 1e-3 for a 1 mm mismatch, against a torque split of d/slip)
+        self.speed_factor = np.ones(axles)
+        self.speed_factor[::MOTORS_PER_BOGIE] = 1.0 / (1.0 - wheel_diameter_mismatch)
+        self.wheel_diameter_mismatch = float(wheel_diameter_mismatch)
         if speed_reference not in SPEED_REFERENCES:
             raise ValueError(f"speed_reference = {speed_reference!r}; valid names: "
                              + ", ".join(repr(k) for k in SPEED_REFERENCES))
@@ -157,9 +174,10 @@ class BogieInverterCircuit:
         self._block = 4 * MOTORS_PER_BOGIE + 5
 
     def hold(self, commands, motor_speeds) -> np.ndarray:
+        """The held terms: (commands, motor speeds with the diameter mismatch, V_dc)."""
         held = self._held
         held[:self.axles] = commands
-        held[self.axles:2 * self.axles] = motor_speeds
+        np.multiply(motor_speeds, self.speed_factor, out=held[self.axles:2 * self.axles])
         return held
 
     def _speed(self, speeds) -> float:
@@ -169,7 +187,7 @@ class BogieInverterCircuit:
         """Each bogie's steady state for the sum of its commands at equal motor speeds (the
         mean, or min, of its axles'), the motors sharing the current equally."""
         commands = np.broadcast_to(np.asarray(commands, float), (self.axles,))
-        speeds = np.asarray(motor_speeds, float)
+        speeds = np.asarray(motor_speeds, float) * self.speed_factor
         x = np.zeros(len(self.state_names))
         for b, group in enumerate(self.actuator_groups):
             xm, xc = self.controller.steady_state(float(commands[list(group)].sum()),
@@ -220,7 +238,7 @@ class BogieInverterCircuit:
             for b, group in enumerate(self.actuator_groups):
                 g = list(group)
                 torque_ref = np.asarray(commands)[:, g].sum(axis=1)
-                w = np.asarray(motor_speeds)[:, g]
+                w = np.asarray(motor_speeds)[:, g] * self.speed_factor[g]
                 speed = w.mean(axis=1) if self.speed_reference == "mean" else w.min(axis=1)
                 held = self.controller.input_terms(torque_ref, speed, np.full(len(w), self.vdc))
                 ctl = b * self._block + 4 * MOTORS_PER_BOGIE

@@ -192,10 +192,12 @@ def _ac_bogie(axles, fidelity, substep, integrator, options):
         raise ValueError(f"integrator = {integrator!r}: the ac-bogie circuit runs on RK4")
     options = dict(options or {})
     speed_reference = options.pop("speed_reference", "mean")
+    mismatch = options.pop("wheel_diameter_mismatch", 0.0)
     p = split_parameters(options, {"motor": InductionMotorParameters, "foc": FOCParameters,
                                    "inverter": InverterParameters}, "ac-bogie")
     return BogieInverterCircuit(axles=axles, speed_reference=speed_reference,
-                                substep=1e-3 if substep is None else substep, **p)
+                                substep=1e-3 if substep is None else substep,
+                                wheel_diameter_mismatch=mismatch, **p)
 
 
 #: the power-circuit topologies by name

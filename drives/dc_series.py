@@ -18,6 +18,12 @@ the closed excitation loop is first order with ``excitation_time_constant``, the
 public source gives (0.1-1 s is the plausible range; the study sweeps it). A slipping axle's
 motor loses current by its own back-EMF (T_slip/T_other ~ (w_other/w_slip)^2 unsaturated).
 
+Ratings: the GT46C (the DC sibling: 3100 kW, AR11 alternator, D87 motors) is driven from the
+same notch envelope as the AC locomotive (3207 kW net traction power, 2780 kW at the rail), so
+the two circuits see one demand; at the envelope's corner the bus then carries 6 x 1050 A at
+482 V, 3036 kW, about 3180 kW of engine power through the alternator and rectifier, 2.6 %
+above the GT46C's 3100 kW (kept for a like-for-like comparison).
+
 States: ``motor_current_1..6`` [A], ``excitation_emf`` [V] (the alternator's open-circuit EMF,
 proportional to its field current), ``excitation_integrator`` [V].
 

@@ -393,9 +393,10 @@ DISCUSSION = """\
   the circuit's physics, but its size on this model at 45 km/h differs: the traction gain is
   small because the per-axle controllers already use most of the wet adhesion, and the wear
   gain is large because the bogie's stiff coupling spreads the creep evenly instead of holding
-  the leading axles at the 4 % threshold. Equal wheel diameters are assumed here; a mismatch of dr/r splits a bogie's
-  torque by about (dr/r)/slip (tested in tests/drives/test_ac_bogie.py), which the coupled
-  model does not yet take as a parameter.
+  the leading axles at the 4 % threshold. Equal wheel diameters are assumed here; a mismatch
+  of dr/r splits a bogie's torque by about (dr/r)/slip (tests/drives/test_ac_bogie.py; in the
+  coupled run `drive_params={{"wheel_diameter_mismatch": 1e-3}}`, 1 mm on axles 1 and 4, moves
+  a third of their torque to the other axles of their bogie on dry rail).
 - **Oscillation.** After dry to wet the traction of the limited axles oscillates near 2.5 Hz:
   that is the creep control loop (its crossover at the 4 % hold point is 2.45 Hz,
   docs/reports/controllers/), whose rate-limited torque restoring makes it cycle about the

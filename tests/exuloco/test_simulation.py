@@ -297,3 +297,18 @@ def test_bogie_inverter_run_shares_creep_within_a_bogie_and_balances_momentum():
         scale = np.trapezoid(np.abs(r["tangential_force"].sum(axis=1)[w]), r.t[w])
         assert abs(impulse - (P[-1] - P[0])) < 0.01 * scale
     assert len(r.summary()["phases"]["wet"]["motor_current_A_mean"]) == 6
+
+
+def test_bogie_inverter_splits_torque_by_a_wheel_diameter_mismatch():
+    """Axles 1 and 4 with wheels 1 mm smaller (0.1 %) on a per-bogie inverter: at one stator
+    frequency their motors run at less slip and carry less torque, by the order of (dr/r)/s
+    (s about 0.15 % here; the creep shift that the torque difference causes absorbs part)."""
+    dry = SHORT_WET.replace(friction=TimeSchedule("dry", ()), phases=(Phase("dry", 0.5, 4.0),))
+    r = simulate(dry, drive="ac-bogie", drive_params={"wheel_diameter_mismatch": 1e-3})
+    late = r.window(2.0, 4.0)
+    torque = r["motor_torque"][late].mean(axis=0)
+    split = (torque[1] - torque[0]) / torque[:3].mean()
+    assert 0.1 < split < 1.0
+    assert r.summary()["drive_params"] == {"wheel_diameter_mismatch": 1e-3}
+    with pytest.raises(ValueError, match=r"wheel_diameter_mismatch = 0.1 is outside the allowed"):
+        simulate(dry, drive="ac-bogie", drive_params={"wheel_diameter_mismatch": 0.1})

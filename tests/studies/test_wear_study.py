@@ -37,3 +37,12 @@ def test_paper_table4_pairs_follow_k0():
             k0 = 0.55 if phase.startswith("dry") else 0.16
             # the paper rounds to two digits: allow the rounding of rate and of index
             assert abs(rate - k0 * index) <= 0.005 + k0 * 0.05 * index, (phase, index, rate)
+
+
+def test_discussion_formats_with_and_without_runs():
+    """The discussion's numbers are filled from the runs; missing runs give '-', never an
+    error (a brace in the text would raise here)."""
+    from studies.wear_study import discussion
+    text = discussion({}, 2e-3)
+    assert "DC-SERIES" in text and "AC-BOGIE" in text
+    assert "{common_gain}" not in text and "{series_gain}" not in text
