@@ -5,6 +5,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from drives.adhesion_control import CONTROLLERS
 from drives.circuits import CIRCUITS
 from exuloco.defaults import DEFAULT_STEP
 
@@ -39,6 +40,20 @@ class ProgressBar:
         self.stream.flush()
 
 
+def _key_values(items, option: str) -> dict:
+    """{key: float} from KEY=VALUE strings (a number, or a name for text options)."""
+    out = {}
+    for item in items or ():
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"{option} {item!r}: give KEY=VALUE")
+        try:
+            out[key.strip()] = float(value)
+        except ValueError:
+            out[key.strip()] = value.strip()
+    return out
+
+
 def _simulate(args) -> int:
     import json
 
@@ -56,7 +71,9 @@ def _simulate(args) -> int:
     progress = None if args.quiet else ProgressBar(f"{args.scenario} {args.drive.upper()}")
     result = simulate(chosen, drive=args.drive, params=args.params,
                       fidelity=args.fidelity, step=args.step_ms / 1e3, progress=progress,
-                      slip_control=args.slip_control)
+                      slip_control=args.slip_control, controller=args.controller,
+                      controller_params=_key_values(args.controller_param, "--controller-param"),
+                      drive_params=_key_values(args.drive_param, "--drive-param"))
     summary = result.summary()
     if args.out is not None:
         result.save(args.out)
@@ -145,6 +162,12 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--slip-control", choices=("axle", "common"), default=None,
                      help="creep cut per axle, or the worst axle's cut for all (default: the "
                      "circuit's own actuators)")
+    sim.add_argument("--controller", choices=tuple(CONTROLLERS), default="threshold",
+                     help="adhesion controller (default: the paper's threshold law)")
+    sim.add_argument("--controller-param", action="append", metavar="KEY=VALUE",
+                     help="a controller parameter, e.g. set_point=0.03 (repeatable)")
+    sim.add_argument("--drive-param", action="append", metavar="KEY=VALUE",
+                     help="a drive parameter, e.g. excitation_time_constant=0.1 (repeatable)")
     sim.add_argument("--duration", type=float, help="simulate only the first S seconds")
     sim.add_argument("--out", type=Path, help="write series.npz, summary.json, phases.csv here")
     sim.add_argument("--json", action="store_true", help="print the summary as one JSON object")

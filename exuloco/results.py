@@ -53,6 +53,9 @@ class Results:
     slip_control: str = "axle"
     #: the drive's parameter overrides {field: value} (``simulate(drive_params=...)``)
     drive_params: dict = field(default_factory=dict)
+    #: the adhesion controller's name and its parameter overrides
+    controller: str = "threshold"
+    controller_params: dict = field(default_factory=dict)
 
     def __getitem__(self, name: str) -> np.ndarray:
         try:
@@ -121,6 +124,7 @@ class Results:
         return {
             "drive": self.drive, "scenario": self.scenario.name, "fidelity": self.fidelity,
             "slip_control": self.slip_control, "drive_params": dict(self.drive_params),
+            "controller": self.controller, "controller_params": dict(self.controller_params),
             "simulated_time_s": self.simulated_time, "wall_time_s": self.wall_time,
             "real_time_factor": self.wall_time / self.simulated_time,
             "final_speed_kmh": float(speed[-1]) * 3.6,
@@ -157,7 +161,8 @@ class Results:
         csv_text = self.phase_csv()
         meta = {"scenario": self.scenario.to_dict(), "params": self.params.to_dict(),
                 "drive": self.drive, "fidelity": self.fidelity, "wall_time": self.wall_time,
-                "slip_control": self.slip_control, "drive_params": dict(self.drive_params)}
+                "slip_control": self.slip_control, "drive_params": dict(self.drive_params),
+                "controller": self.controller, "controller_params": dict(self.controller_params)}
         with atomic_path(directory / "series.npz") as tmp:
             with open(tmp, "wb") as handle:
                 np.savez_compressed(handle, t=self.t, _meta=np.array(json.dumps(meta)),
@@ -174,7 +179,8 @@ class Results:
             t = data["t"]
         return cls(t, series, Scenario.from_dict(meta["scenario"]), meta["drive"],
                    meta["fidelity"], LocomotiveParameters(**meta["params"]), meta["wall_time"],
-                   meta.get("slip_control", "axle"), meta.get("drive_params", {}))
+                   meta.get("slip_control", "axle"), meta.get("drive_params", {}),
+                   meta.get("controller", "threshold"), meta.get("controller_params", {}))
 
 
 def _list(values) -> list[float]:

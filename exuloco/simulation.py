@@ -53,7 +53,9 @@ def _check_step(name: str, value: float, low: float, high: float) -> float:
 
 def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotiveParameters | str |
              None = None, fidelity: str = "averaged", *, step: float = DEFAULT_STEP,
-             output_step: float | None = None, controller: CreepControllerParameters | None = None,
+             output_step: float | None = None,
+             controller: str | CreepControllerParameters | None = None,
+             controller_params: dict | None = None,
              creep_control: bool = True, substep: float | None = None,
              integrator: str | None = None, slip_control: str | None = None,
              drive_params: dict | None = None, max_creep: float = 0.5,
@@ -74,7 +76,10 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
     output_step : spacing of the stored series [s], a multiple of ``step`` (default: ``step``;
         the phase statistics use the stored series, and decimating a sharp transient such as
         the wet-to-dry wear spike moves its standard deviation by up to 1.5 % of the mean)
-    controller : creep-controller settings (threshold 4 %, gains)
+    controller : the adhesion controller by name ("threshold", the paper's, the default; "pi";
+        "readhesion"; ``drives.adhesion_control.CONTROLLERS``) or its parameter object
+    controller_params : overrides {field: value} of the controller's parameters (e.g.
+        ``{"set_point": 0.03}`` for "pi"); unknown fields and bad values are refused first
     creep_control : False disables the creep controller (torque = envelope request)
     substep : sub-step of the drives [s] (default per drive, ``traction.SUBSTEP_TIME``)
     integrator : drive integrator "rk4" | "exponential" | "euler" (default per drive,
@@ -118,7 +123,7 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
     if not 0 < max_creep <= 10:
         raise ValueError(f"max_creep = {max_creep!r} is outside the allowed range (0, 10]")
     chain = TractionChain(drive, AXLES, sc.notch, p, fidelity, controller, creep_control, substep,
-                          integrator, slip_control, drive_params)
+                          integrator, slip_control, drive_params, controller_params)
 
     record: list = []
     failure: list = []
@@ -175,7 +180,8 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
     series = _series(out, record, chain, every, origin, p)
     return Results(series.pop("t"), series, sc, drive=chain.kind, fidelity=fidelity, params=p,
                    wall_time=wall, slip_control=chain.slip_control,
-                   drive_params=dict(drive_params or {}))
+                   drive_params=dict(drive_params or {}), controller=chain.controller.name,
+                   controller_params=dict(controller_params or {}))
 
 
 def _series(out: dict, record: list, chain: TractionChain, every: int, origin: float,

@@ -34,7 +34,7 @@ import numpy as np
 
 from drives import (TRACTIVE_EFFORT_RATE, ACDrive, CreepController, CreepControllerParameters,
                     DCDrive, EnvelopeParameters, EnvelopeTable, RampLimiter, circuits, creep)
-from drives.creep_control import held_samples
+from drives.adhesion_control import make_controller
 from exuloco._fields import lookup
 from exuloco.parameters import LocomotiveParameters
 
@@ -97,7 +97,11 @@ class TractionChain:
     notch : throttle notch 0-8
     params : LocomotiveParameters (wheel radius [m], gear ratio [1])
     fidelity : "averaged" | "switching" (AC only)
-    controller : CreepControllerParameters (default: its gains, threshold = params.creep_threshold)
+    controller : an adhesion controller by name (``drives.adhesion_control.CONTROLLERS``:
+        "threshold", the paper's, the default; "pi"; "readhesion") or its parameter object
+        (a ``CreepControllerParameters`` is the threshold law); the threshold, set point or
+        detection creep defaults to ``params.creep_threshold``
+    controller_params : overrides {field: value} of the controller's parameters
     creep_control : False runs without the creep controller (torque = request)
     substep : sub-step of the drives [s] (default by drive, ``SUBSTEP_TIME``)
     integrator : "rk4" | "exponential" | "euler" (default by drive, ``INTEGRATOR``)
@@ -112,7 +116,8 @@ class TractionChain:
                  params: LocomotiveParameters | None = None, fidelity: str = "averaged",
                  controller: CreepControllerParameters | None = None, creep_control: bool = True,
                  substep: float | None = None, integrator: str | None = None,
-                 slip_control: str | None = None, drive_params: dict | None = None):
+                 slip_control: str | None = None, drive_params: dict | None = None,
+                 controller_params: dict | None = None):
         self.kind = str(drive).lower()
         self.fidelity = fidelity
         self.axles = int(axles)
@@ -126,11 +131,13 @@ class TractionChain:
         self.envelope = EnvelopeParameters(wheel_radius=p.wheel_radius, gear_ratio=p.gear_ratio)
         # the notch request, tabulated once (validates the notch now)
         self._envelope_request = EnvelopeTable(notch, self.envelope)
-        # the threshold is a locomotive parameter (Table 1); the gains are the controller's
-        self.controller_params = controller or CreepControllerParameters(
-            threshold=p.creep_threshold)
-        # one controller law over the axle bank: its state arrays hold one entry per axle
-        self.controller = CreepController(self.controller_params)
+        # the adhesion controller by name or parameters (the paper's threshold law by
+        # default; its threshold is a locomotive parameter, Table 1); one law over the bank
+        self.controller = make_controller(controller or "threshold", controller_params,
+                                          defaults={"threshold": p.creep_threshold,
+                                                    "set_point": p.creep_threshold,
+                                                    "detection": p.creep_threshold})
+        self.controller_params = self.controller.params
         self.creep_control = bool(creep_control)
         self.groups = slip_groups(self.circuit, slip_control)
         self.slip_control = slip_control if slip_control is not None else \
@@ -165,7 +172,8 @@ class TractionChain:
 
     def sample(self, t: float, speed: float, creeps, samples: int = 1) -> None:
         """``samples`` controller samples from time t with the speed and the creeps held:
-        envelope, ramp and creep control per axle (one compiled call, ``held_samples``)."""
+        envelope, ramp and the adhesion controller per axle (one compiled call of the law's
+        kernel, ``drives.adhesion_control``)."""
         dt = self._period
         target = self._envelope_request(speed)
         if not self.creep_control:
@@ -174,9 +182,8 @@ class TractionChain:
             self.command = np.full(self.axles, self.request)
             return
         ctl = self.controller
-        self.request = self.ramp.value = held_samples(
-            samples, dt, np.ascontiguousarray(creeps, dtype=float), target, self.ramp.value,
-            self.ramp.rate, ctl.integral, ctl.cut, *ctl.law_constants)
+        self.request = self.ramp.value = ctl.samples(samples, dt, creeps, target,
+                                                     self.ramp.value, self.ramp.rate)
         self.cut = ctl.cut.copy()
         if self._per_axle:
             self.command = self.request * (1.0 - self.cut)

@@ -312,3 +312,21 @@ def test_bogie_inverter_splits_torque_by_a_wheel_diameter_mismatch():
     assert r.summary()["drive_params"] == {"wheel_diameter_mismatch": 1e-3}
     with pytest.raises(ValueError, match=r"wheel_diameter_mismatch = 0.1 is outside the allowed"):
         simulate(dry, drive="ac-bogie", drive_params={"wheel_diameter_mismatch": 0.1})
+
+
+@pytest.mark.parametrize("name, overrides", [("pi", {"set_point": 0.03}),
+                                             ("readhesion", {})])
+def test_adhesion_controllers_run_in_the_coupled_model(name, overrides):
+    """The controller family in the 21-DOF run: selected by name, recorded in the summary;
+    the PI holds the unloaded leading axles near its set point in the wet, the readhesion law
+    keeps them below a small band over its detection creep."""
+    r = simulate(SHORT_WET, drive="ac", controller=name, controller_params=overrides)
+    s = r.summary()
+    assert s["controller"] == name and s["controller_params"] == overrides
+    creep = r["creep"][r.window(3.0, 4.0)]
+    if name == "pi":
+        assert creep[:, [0, 3]].mean() == pytest.approx(0.03, abs=1.5e-3)
+    else:
+        assert creep.max() < 0.04 + 0.01
+    with pytest.raises(ValueError, match="has no parameter"):
+        simulate(SHORT_WET, controller=name, controller_params={"gain": 1.0})

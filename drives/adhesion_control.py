@@ -1,0 +1,242 @@
+"""Adhesion (creep) controllers with one interface, selectable by name.
+
+Every controller is sampled (period ``sample_period``), keeps an explicit state per axle (or
+per actuator: the traction chain groups the axles an actuator drives), and returns a cut
+fraction per axle: the command is the notch request x (1 - cut). One compiled kernel per law,
+``<law>_samples(samples, dt, creep, target, ramp_value, ramp_rate, state, c)``: ``samples``
+samples with the creep held, each ramping the request (``drives.envelope.ramp_step``) and
+running the law on every axle; ``state`` (n_states, axles) is updated in place (row 0 is the
+cut), the ramped request is returned.
+
+Laws (``CONTROLLERS``):
+
+* ``threshold`` (the paper's, the default): PI on the creep in excess of a threshold, the cut
+  rising at once and restored at a limited rate (``drives.creep_control``);
+* ``pi``: a creep set-point PI, the command fraction f = clip(kp e + I, 0, 1) with
+  e = s_set - |s|, back-calculation anti-windup (the integrator follows the clipped output
+  with the tracking time kp/ki): below the set point it rests at the full request, above it
+  it holds s_set on a rising adhesion curve; its loop is s^2 + g kp s + g ki with
+  g = R T_req/(J v) (``drives.creep_control``'s tuning rule);
+* ``readhesion``: the DC-locomotive practice (EMD IDAC, US 5 610 819; POWER_CIRCUITS.md 1.4):
+  above the detection creep the cut jumps to ``severity_gain`` x (|s| - s_det)/s_det (a sharp
+  cut in proportion to the slip's severity), held while slipping and for ``hold_time``, then
+  reapplied along an S-curve (3 x^2 - 2 x^3 of the elapsed fraction) over ``reapply_time``:
+  fast at first and levelling off near the power where the slip occurred.
+
+Example
+-------
+>>> import numpy as np
+>>> law = make_controller("pi", {"set_point": 0.03})
+>>> law.reset(2)
+>>> request = law.samples(1, 1e-3, np.array([0.01, 0.05]), 1000.0, 1000.0, 1e9)
+>>> law.cut.tolist()[0], law.cut.tolist()[1] > 0
+(0.0, True)
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from drives._kernel import kernel
+from drives._parameters import Parameters, param
+from drives.creep_control import CreepControllerParameters, creep_control_law
+from drives.envelope import ramp_step
+
+#: shared fields of every controller's parameters (sampling and the creep's regularisation)
+COMMON = ("sample_period", "speed_floor")
+
+
+@dataclass(frozen=True)
+class PIControllerParameters(Parameters):
+    """Creep set-point PI (``pi``)."""
+
+    set_point: float = param(0.04, "1", "assumed: the paper's 4 % as the default set point",
+                             0.0, 1.0)
+    proportional_gain: float = param(
+        20.0, "1", "assumed: the threshold law's tuning (zeta 0.7, wn = 14 rad/s at g = 1 /s)",
+        0.0, 1e4, low_open=False)
+    integral_gain: float = param(200.0, "1/s", "assumed: as the threshold law", 0.0, 1e6)
+    sample_period: float = param(1e-3, "s", "assumed: 1 kHz control sampling", 0.0, 1.0)
+    speed_floor: float = param(0.5, "m/s", "assumed: creep regularisation below 0.5 m/s", 0.0,
+                               100.0)
+
+
+@dataclass(frozen=True)
+class ReadhesionParameters(Parameters):
+    """Cut by slip severity and shaped reapplication (``readhesion``)."""
+
+    detection: float = param(0.04, "1", "assumed: slip detected at the paper's 4 % creep",
+                             0.0, 1.0)
+    severity_gain: float = param(
+        2.0, "1", "assumed: a slip 50 % over the detection creep cuts the whole request (IDAC: "
+        "'a very sharp decrease in power limited in proportion to the severity of the slip')",
+        0.0, 1e3)
+    hold_time: float = param(0.2, "s", "assumed: the cut is held 0.2 s after the slip ends",
+                             0.0, 100.0, low_open=False)
+    reapply_time: float = param(
+        3.0, "s", "assumed: S-shaped reapplication over 3 s (US 5 610 819: S-curve; no public "
+        "duration)", 0.0, 100.0)
+    sample_period: float = param(1e-3, "s", "assumed: 1 kHz control sampling", 0.0, 1.0)
+    speed_floor: float = param(0.5, "m/s", "assumed: creep regularisation below 0.5 m/s", 0.0,
+                               100.0)
+
+
+@kernel
+def threshold_samples(samples, dt, creep, target, ramp_value, ramp_rate, state, c):
+    """The threshold law (state rows: cut, integral; c: threshold, kp, ki, restore rate)."""
+    for _ in range(samples):
+        ramp_value = ramp_step(ramp_value, target, ramp_rate, dt)
+        for a in range(creep.shape[0]):
+            integral, cut = creep_control_law(creep[a], state[1, a], state[0, a], dt, c[0],
+                                              c[1], c[2], c[3])
+            state[0, a], state[1, a] = cut, integral
+    return ramp_value
+
+
+@kernel
+def pi_law(creep, integral, dt, set_point, kp, ki):
+    """(new integral, cut) of the set-point PI: f = clip(kp e + I, 0, 1), e = s_set - |s|,
+    back-calculation with the tracking time kp/ki (the integrator rests where the clipped
+    output needs it)."""
+    error = set_point - abs(creep)
+    raw = kp * error + integral
+    f = min(max(raw, 0.0), 1.0)
+    tracking = kp / ki if ki > 0 else 1.0
+    integral = integral + (ki * error + (f - raw) / tracking) * dt
+    return integral, 1.0 - f
+
+
+@kernel
+def pi_samples(samples, dt, creep, target, ramp_value, ramp_rate, state, c):
+    """The set-point PI (state rows: cut, integral; c: set point, kp, ki)."""
+    for _ in range(samples):
+        ramp_value = ramp_step(ramp_value, target, ramp_rate, dt)
+        for a in range(creep.shape[0]):
+            integral, cut = pi_law(creep[a], state[1, a], dt, c[0], c[1], c[2])
+            state[0, a], state[1, a] = cut, integral
+    return ramp_value
+
+
+@kernel
+def readhesion_law(creep, cut, start, elapsed, dt, detection, gain, hold, reapply):
+    """(cut, cut at the reapplication's start, time since the slip ended) of the readhesion
+    law: the severity cut while slipping, held ``hold``, then an S-curve to zero."""
+    excess = abs(creep) - detection
+    if excess > 0.0:
+        severity = min(gain * excess / detection, 1.0)
+        cut = max(cut, severity)
+        return cut, cut, -hold
+    elapsed = elapsed + dt
+    if elapsed <= 0.0:
+        return cut, start, elapsed
+    x = min(elapsed / reapply, 1.0)
+    return start * (1.0 - x * x * (3.0 - 2.0 * x)), start, elapsed
+
+
+@kernel
+def readhesion_samples(samples, dt, creep, target, ramp_value, ramp_rate, state, c):
+    """The readhesion law (state rows: cut, start, elapsed; c: detection, gain, hold,
+    reapply)."""
+    for _ in range(samples):
+        ramp_value = ramp_step(ramp_value, target, ramp_rate, dt)
+        for a in range(creep.shape[0]):
+            cut, start, elapsed = readhesion_law(creep[a], state[0, a], state[1, a],
+                                                 state[2, a], dt, c[0], c[1], c[2], c[3])
+            state[0, a], state[1, a], state[2, a] = cut, start, elapsed
+    return ramp_value
+
+
+class AdhesionController:
+    """One law over a bank of axles: ``reset(axles)``, ``samples(...)``, ``cut``.
+
+    Parameters
+    ----------
+    name : the law's name (``CONTROLLERS``)
+    params : its parameter dataclass
+    kernel : its ``<law>_samples`` kernel
+    constants : the kernel's constants (tuple of floats)
+    initial : one axle's state with no cut pending (row 0 the cut)
+    """
+
+    def __init__(self, name: str, params, kernel_fn, constants: tuple, initial: tuple):
+        self.name, self.params, self._kernel = name, params, kernel_fn
+        self.constants = np.array(constants, dtype=float)
+        #: the state of an axle with no cut pending (row 0, the cut, is 0)
+        self.initial = np.array(initial, dtype=float)
+        self.states = len(initial)
+        self.sample_period = params.sample_period
+        self.speed_floor = params.speed_floor
+        self.reset(1)
+
+    def reset(self, axles: int) -> None:
+        """No cut pending on ``axles`` axles."""
+        self.state = np.repeat(self.initial[:, None], int(axles), axis=1)
+
+    @property
+    def cut(self) -> np.ndarray:
+        """The cut fraction per axle [1] (a view of the state)."""
+        return self.state[0]
+
+    def samples(self, samples: int, dt: float, creeps, target: float, ramp_value: float,
+                ramp_rate: float) -> float:
+        """``samples`` samples with the creeps held; returns the ramped request [N m]."""
+        return self._kernel(int(samples), float(dt), np.ascontiguousarray(creeps, dtype=float),
+                            float(target), float(ramp_value), float(ramp_rate), self.state,
+                            self.constants)
+
+
+def _threshold(p: CreepControllerParameters) -> AdhesionController:
+    return AdhesionController("threshold", p, threshold_samples,
+                              (p.threshold, p.proportional_gain, p.integral_gain,
+                               p.restore_rate), (0.0, 0.0))
+
+
+def _pi(p: PIControllerParameters) -> AdhesionController:
+    # the command fraction's integrator rests at 1 (the full request) below the set point
+    return AdhesionController("pi", p, pi_samples, (p.set_point, p.proportional_gain,
+                                                    p.integral_gain), (0.0, 1.0))
+
+
+def _readhesion(p: ReadhesionParameters) -> AdhesionController:
+    return AdhesionController("readhesion", p, readhesion_samples,
+                              (p.detection, p.severity_gain, p.hold_time, p.reapply_time),
+                              (0.0, 0.0, 1e9))  # long after any slip: nothing to reapply
+
+
+#: controller name -> (parameter class, builder)
+CONTROLLERS = {"threshold": (CreepControllerParameters, _threshold),
+               "pi": (PIControllerParameters, _pi),
+               "readhesion": (ReadhesionParameters, _readhesion)}
+
+
+def controller_parameters(name: str, overrides: dict | None = None, defaults: dict | None = None):
+    """The parameter object of law ``name`` with ``defaults`` (e.g. the locomotive's creep
+    threshold) and then ``overrides`` applied; an unknown name or field raises ValueError
+    naming it and the valid ones, a bad value the class's range error."""
+    if name not in CONTROLLERS:
+        raise ValueError(f"unknown controller {name!r}; valid controllers: "
+                         + ", ".join(repr(k) for k in CONTROLLERS))
+    cls = CONTROLLERS[name][0]
+    fields = {f.name for f in dataclasses.fields(cls)}
+    bad = sorted(set(overrides or {}) - fields)
+    if bad:
+        raise ValueError(f"controller {name!r} has no parameter {bad[0]!r}; valid: "
+                         + ", ".join(sorted(fields)))
+    values = {k: v for k, v in (defaults or {}).items() if k in fields}
+    values.update(overrides or {})
+    return cls(**values)
+
+
+def make_controller(name="threshold", overrides: dict | None = None,
+                    defaults: dict | None = None) -> AdhesionController:
+    """The controller ``name`` (``CONTROLLERS``), or one from a parameter object (a
+    ``CreepControllerParameters`` is the threshold law)."""
+    if isinstance(name, CreepControllerParameters):
+        return _threshold(name)
+    for key, (cls, build) in CONTROLLERS.items():
+        if isinstance(name, cls):
+            return build(name)
+    return CONTROLLERS[name][1](controller_parameters(name, overrides, defaults)) \
+        if name in CONTROLLERS else controller_parameters(name)  # raises, naming the choices
