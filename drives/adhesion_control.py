@@ -3,7 +3,7 @@
 Every controller is sampled (period ``sample_period``), keeps an explicit state per axle (or
 per actuator: the traction chain groups the axles an actuator drives), and returns a cut
 fraction per axle: the command is the notch request x (1 - cut). One compiled kernel per law,
-``<law>_samples(samples, dt, creep, target, ramp_value, ramp_rate, state, c)``: ``samples``
+``<law>_samples(samples, dt, creep, omega, target, ramp_value, ramp_rate, state, c)``: ``samples``
 samples with the creep held, each ramping the request (``drives.envelope.ramp_step``) and
 running the law on every axle; ``state`` (n_states, axles) is updated in place (row 0 is the
 cut), the ramped request is returned.
@@ -21,7 +21,19 @@ Laws (``CONTROLLERS``):
   above the detection creep the cut jumps to ``severity_gain`` x (|s| - s_det)/s_det (a sharp
   cut in proportion to the slip's severity), held while slipping and for ``hold_time``, then
   reapplied along an S-curve (3 x^2 - 2 x^3 of the elapsed fraction) over ``reapply_time``:
-  fast at first and levelling off near the power where the slip occurred.
+  fast at first and levelling off near the power where the slip occurred;
+* ``observer``: a disturbance observer F^ = LPF{(G T - J w')/R} (Ohishi-style; T the torque
+  commanded in the last sample, w' from successive wheel speeds) limiting the command to
+  (1 + margin) R F^/G, so a slip is cut at its onset, with the creep set-point PI behind it;
+* ``peak-seeking``: the same observer, a square-wave dither of the PI's set point (perturb and
+  observe), the slope d ln F^/ds read from the two half periods, and the set point moved
+  towards a target slope (``target_slope``, 0 = the peak; the default 2 sits just before it);
+* ``wear-aware``: the same, with the target slope w/(1 - w s) at which F(s)(1 - w s) is
+  largest: adhesion less w x the wear index mu s Q/A in units of Q/A (``wear_weight`` w).
+  The wear index is exactly mu s Q/A, so the optimum is where F'/F = w/(1 - w s).
+
+Peak-seeking and wear-aware learn the curve only while the traction is adhesion-limited (a
+cut pending); elsewhere the set point stays where it was. They use no friction oracle.
 
 Example
 -------
@@ -83,8 +95,58 @@ class ReadhesionParameters(Parameters):
                                100.0)
 
 
+@dataclass(frozen=True)
+class TrackingParameters(Parameters):
+    """Disturbance observer + a set point that tracks a target adhesion slope (``observer``,
+    ``peak-seeking``, ``wear-aware``)."""
+
+    set_point: float = param(0.02, "1", "assumed: the starting set point (and the fixed one of "
+                             "'observer')", 0.0, 1.0)
+    proportional_gain: float = param(20.0, "1", "assumed: as the threshold law", 0.0, 1e4,
+                                     low_open=False)
+    integral_gain: float = param(200.0, "1/s", "assumed: as the threshold law", 0.0, 1e6)
+    observer_time_constant: float = param(
+        0.02, "s", "assumed: low-pass of the force estimate, 20 ms (well below the creep "
+        "loop's 0.4 s and above the 1 ms sampling)", 0.0, 10.0)
+    wheel_inertia: float = param(1351.0, "kg m^2", "paper Table 1 (wheelset + motor at the "
+                                 "axle): the observer's estimate of J", 0.0, 1e5)
+    wheel_radius: float = param(0.508, "m", "paper Table 1", 0.0, 2.0)
+    gear_ratio: float = param(90 / 17, "1", "paper Table 1", 0.0, 100.0)
+    dither_amplitude: float = param(
+        0.002, "1", "assumed: +-0.2 % creep square-wave dither of the set point "
+        "(perturb and observe)", 0.0, 0.1, low_open=False)
+    dither_period: float = param(
+        1.0, "s", "assumed: long enough for the creep loop (about 0.3 s to settle) to follow "
+        "each half period; the slope is read over the second half of each", 0.0, 100.0)
+    tracking_gain: float = param(
+        5e-4, "1", "assumed: set-point change per period per unit of slope error "
+        "(d ln F/ds, 1/creep), clipped to one dither amplitude a period", 0.0, 1.0,
+        low_open=False)
+    target_slope: float = param(
+        2.0, "1", "assumed: 'peak-seeking' holds d ln F/ds = 2 (F falls 0.2 % for 0.1 % "
+        "creep less: just before the peak)", -1e3, 1e3)
+    wear_weight: float = param(
+        0.0, "1", "assumed: 'wear-aware' maximises F(s) (1 - w s), i.e. adhesion minus w x the "
+        "wear index mu s Q/A in units of Q/A; 0 = no weight", 0.0, 1e3, low_open=False)
+    observer_margin: float = param(
+        0.05, "1", "assumed: 'observer' commands at most 5 % more than the estimated adhesion "
+        "force (R F/G), cutting a slip at its onset", 0.0, 10.0, low_open=False)
+    min_set_point: float = param(0.005, "1", "assumed: the set point stays above 0.5 %", 0.0,
+                                 1.0)
+    max_set_point: float = param(0.15, "1", "assumed: and below 15 %", 0.0, 1.0)
+    sample_period: float = param(1e-3, "s", "assumed: 1 kHz control sampling", 0.0, 1.0)
+    speed_floor: float = param(0.5, "m/s", "assumed: creep regularisation below 0.5 m/s", 0.0,
+                               100.0)
+
+    def _check(self) -> None:
+        if not self.min_set_point < self.set_point < self.max_set_point:
+            raise ValueError(f"TrackingParameters.set_point = {self.set_point} must lie in "
+                             f"(min_set_point, max_set_point) = ({self.min_set_point}, "
+                             f"{self.max_set_point})")
+
+
 @kernel
-def threshold_samples(samples, dt, creep, target, ramp_value, ramp_rate, state, c):
+def threshold_samples(samples, dt, creep, omega, target, ramp_value, ramp_rate, state, c):
     """The threshold law (state rows: cut, integral; c: threshold, kp, ki, restore rate)."""
     for _ in range(samples):
         ramp_value = ramp_step(ramp_value, target, ramp_rate, dt)
@@ -109,7 +171,7 @@ def pi_law(creep, integral, dt, set_point, kp, ki):
 
 
 @kernel
-def pi_samples(samples, dt, creep, target, ramp_value, ramp_rate, state, c):
+def pi_samples(samples, dt, creep, omega, target, ramp_value, ramp_rate, state, c):
     """The set-point PI (state rows: cut, integral; c: set point, kp, ki)."""
     for _ in range(samples):
         ramp_value = ramp_step(ramp_value, target, ramp_rate, dt)
@@ -136,7 +198,7 @@ def readhesion_law(creep, cut, start, elapsed, dt, detection, gain, hold, reappl
 
 
 @kernel
-def readhesion_samples(samples, dt, creep, target, ramp_value, ramp_rate, state, c):
+def readhesion_samples(samples, dt, creep, omega, target, ramp_value, ramp_rate, state, c):
     """The readhesion law (state rows: cut, start, elapsed; c: detection, gain, hold,
     reapply)."""
     for _ in range(samples):
@@ -145,6 +207,82 @@ def readhesion_samples(samples, dt, creep, target, ramp_value, ramp_rate, state,
             cut, start, elapsed = readhesion_law(creep[a], state[0, a], state[1, a],
                                                  state[2, a], dt, c[0], c[1], c[2], c[3])
             state[0, a], state[1, a], state[2, a] = cut, start, elapsed
+    return ramp_value
+
+
+#: rows of the tracking laws' state
+CUT, INTEGRAL, SET, TIMER, HI, N_HI, LO, N_LO, OMEGA, FORCE, TORQUE = range(11)
+
+
+@kernel
+def observer_force(force, torque, omega, omega_prev, dt_measured, dt, tau, inertia, radius,
+                   gear):
+    """One sample of the disturbance observer: the force estimate [N] low-passed with ``tau``
+    towards (G T - J w')/R, w' from two wheel-speed measurements ``dt_measured`` apart."""
+    accel = (omega - omega_prev) / dt_measured if dt_measured > 0 else 0.0
+    raw = (gear * torque - inertia * accel) / radius
+    return force + dt / tau * (raw - force)
+
+
+@kernel
+def tracking_samples(samples, dt, creep, omega, target, ramp_value, ramp_rate, state, c):
+    """Observer + set-point PI + perturb-and-observe set point (rows ``CUT`` ...). c: kp, ki,
+    tau, J, R, G, dither amplitude, period, gain, target slope (nan: 'observer', a fixed set
+    point and the command limited by the estimated adhesion), wear weight, min and max set
+    point, observer margin."""
+    kp, ki, tau, inertia, radius, gear = c[0], c[1], c[2], c[3], c[4], c[5]
+    amp, period, gain, slope_target, weight, s_min, s_max = c[6], c[7], c[8], c[9], c[10], \
+        c[11], c[12]
+    tracking = slope_target == slope_target  # nan: 'observer', a fixed set point
+    margin = c[13]
+    for k in range(samples):
+        ramp_value = ramp_step(ramp_value, target, ramp_rate, dt)
+        for a in range(creep.shape[0]):
+            if state[OMEGA, a] != state[OMEGA, a]:  # the first call: start in equilibrium
+                state[OMEGA, a] = omega[a]
+                state[TORQUE, a] = ramp_value
+                state[FORCE, a] = gear * ramp_value / radius
+            # the speed is measured once per call: its derivative over the call, first sample
+            measured = samples * dt if k == 0 else 0.0
+            state[FORCE, a] = observer_force(state[FORCE, a], state[TORQUE, a], omega[a],
+                                             state[OMEGA, a], measured, dt, tau, inertia,
+                                             radius, gear)
+            if k == 0:
+                state[OMEGA, a] = omega[a]
+            t_phase = state[TIMER, a] % period
+            high = t_phase < 0.5 * period
+            s_ref = state[SET, a] + (amp if (tracking and high) else
+                                     -amp if tracking else 0.0)
+            # the force of the second half of each half period (the loop has settled)
+            if tracking and (t_phase % (0.5 * period)) >= 0.25 * period and state[CUT, a] > 0:
+                if high:
+                    state[HI, a] += state[FORCE, a]
+                    state[N_HI, a] += 1.0
+                else:
+                    state[LO, a] += state[FORCE, a]
+                    state[N_LO, a] += 1.0
+            state[TIMER, a] += dt
+            if tracking and state[TIMER, a] % period < dt:  # a period ended: move the set point
+                if state[N_HI, a] > 0 and state[N_LO, a] > 0:
+                    f_hi = state[HI, a] / state[N_HI, a]
+                    f_lo = state[LO, a] / state[N_LO, a]
+                    mean = max(0.5 * (f_hi + f_lo), 1.0)
+                    slope = (f_hi - f_lo) / (2.0 * amp * mean)  # d ln F / ds
+                    s0 = state[SET, a]
+                    goal = slope_target + weight / max(1.0 - weight * s0, 1e-6)
+                    move = min(max(gain * (slope - goal), -amp), amp)
+                    state[SET, a] = min(max(s0 + move, s_min), s_max)
+                state[HI, a] = 0.0
+                state[N_HI, a] = 0.0
+                state[LO, a] = 0.0
+                state[N_LO, a] = 0.0
+            integral, cut = pi_law(creep[a], state[INTEGRAL, a], dt, s_ref, kp, ki)
+            if not tracking and ramp_value > 0:  # 'observer': no more than the adhesion seen
+                cut = max(cut, 1.0 - (1.0 + margin) * radius * state[FORCE, a]
+                          / (gear * ramp_value))
+                cut = min(max(cut, 0.0), 1.0)
+            state[CUT, a], state[INTEGRAL, a] = cut, integral
+            state[TORQUE, a] = ramp_value * (1.0 - cut)
     return ramp_value
 
 
@@ -180,11 +318,15 @@ class AdhesionController:
         return self.state[0]
 
     def samples(self, samples: int, dt: float, creeps, target: float, ramp_value: float,
-                ramp_rate: float) -> float:
-        """``samples`` samples with the creeps held; returns the ramped request [N m]."""
-        return self._kernel(int(samples), float(dt), np.ascontiguousarray(creeps, dtype=float),
-                            float(target), float(ramp_value), float(ramp_rate), self.state,
-                            self.constants)
+                ramp_rate: float, wheel_speeds=None) -> float:
+        """``samples`` samples with the creeps [1] and wheel angular speeds [rad/s] held;
+        returns the ramped request [N m]. The speeds feed the observer-based laws (the
+        others ignore them; zeros if not given)."""
+        creeps = np.ascontiguousarray(creeps, dtype=float)
+        omega = np.zeros_like(creeps) if wheel_speeds is None else \
+            np.ascontiguousarray(wheel_speeds, dtype=float)
+        return self._kernel(int(samples), float(dt), creeps, omega, float(target),
+                            float(ramp_value), float(ramp_rate), self.state, self.constants)
 
 
 def _threshold(p: CreepControllerParameters) -> AdhesionController:
@@ -205,10 +347,30 @@ def _readhesion(p: ReadhesionParameters) -> AdhesionController:
                               (0.0, 0.0, 1e9))  # long after any slip: nothing to reapply
 
 
+def _tracking(name: str):
+    def build(p: TrackingParameters) -> AdhesionController:
+        target = {"observer": float("nan"), "peak-seeking": p.target_slope,
+                  "wear-aware": 0.0}[name]
+        weight = p.wear_weight if name == "wear-aware" else 0.0
+        initial = np.zeros(11)
+        initial[INTEGRAL], initial[SET], initial[OMEGA] = 1.0, p.set_point, np.nan
+        law = AdhesionController(name, p, tracking_samples, (
+            p.proportional_gain, p.integral_gain, p.observer_time_constant, p.wheel_inertia,
+            p.wheel_radius, p.gear_ratio, p.dither_amplitude, p.dither_period,
+            p.tracking_gain, target, weight, p.min_set_point, p.max_set_point,
+            p.observer_margin),
+            tuple(initial))
+        return law
+    return build
+
+
 #: controller name -> (parameter class, builder)
 CONTROLLERS = {"threshold": (CreepControllerParameters, _threshold),
                "pi": (PIControllerParameters, _pi),
-               "readhesion": (ReadhesionParameters, _readhesion)}
+               "readhesion": (ReadhesionParameters, _readhesion),
+               "observer": (TrackingParameters, _tracking("observer")),
+               "peak-seeking": (TrackingParameters, _tracking("peak-seeking")),
+               "wear-aware": (TrackingParameters, _tracking("wear-aware"))}
 
 
 def controller_parameters(name: str, overrides: dict | None = None, defaults: dict | None = None):
@@ -236,7 +398,7 @@ def make_controller(name="threshold", overrides: dict | None = None,
     if isinstance(name, CreepControllerParameters):
         return _threshold(name)
     for key, (cls, build) in CONTROLLERS.items():
-        if isinstance(name, cls):
+        if isinstance(name, cls) and cls is not TrackingParameters:
             return build(name)
     return CONTROLLERS[name][1](controller_parameters(name, overrides, defaults)) \
         if name in CONTROLLERS else controller_parameters(name)  # raises, naming the choices

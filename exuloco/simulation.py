@@ -77,7 +77,8 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
         the phase statistics use the stored series, and decimating a sharp transient such as
         the wet-to-dry wear spike moves its standard deviation by up to 1.5 % of the mean)
     controller : the adhesion controller by name ("threshold", the paper's, the default; "pi";
-        "readhesion"; ``drives.adhesion_control.CONTROLLERS``) or its parameter object
+        "readhesion"; "observer"; "peak-seeking"; "wear-aware";
+        ``drives.adhesion_control.CONTROLLERS``) or its parameter object
     controller_params : overrides {field: value} of the controller's parameters (e.g.
         ``{"set_point": 0.03}`` for "pi"); unknown fields and bad values are refused first
     creep_control : False disables the creep controller (torque = envelope request)

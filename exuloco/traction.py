@@ -98,7 +98,8 @@ class TractionChain:
     params : LocomotiveParameters (wheel radius [m], gear ratio [1])
     fidelity : "averaged" | "switching" (AC only)
     controller : an adhesion controller by name (``drives.adhesion_control.CONTROLLERS``:
-        "threshold", the paper's, the default; "pi"; "readhesion") or its parameter object
+        "threshold", the paper's, the default; "pi"; "readhesion"; "observer"; "peak-seeking";
+        "wear-aware") or its parameter object
         (a ``CreepControllerParameters`` is the threshold law); the threshold, set point or
         detection creep defaults to ``params.creep_threshold``
     controller_params : overrides {field: value} of the controller's parameters
@@ -136,7 +137,10 @@ class TractionChain:
         self.controller = make_controller(controller or "threshold", controller_params,
                                           defaults={"threshold": p.creep_threshold,
                                                     "set_point": p.creep_threshold,
-                                                    "detection": p.creep_threshold})
+                                                    "detection": p.creep_threshold,
+                                                    "wheel_radius": p.wheel_radius,
+                                                    "gear_ratio": p.gear_ratio,
+                                                    "wheel_inertia": p.wheelset_spin_inertia})
         self.controller_params = self.controller.params
         self.creep_control = bool(creep_control)
         self.groups = slip_groups(self.circuit, slip_control)
@@ -170,7 +174,8 @@ class TractionChain:
         self.torque = self._gear * np.asarray(self.circuit.torque(self.x), dtype=float)
         return self.torque.copy()
 
-    def sample(self, t: float, speed: float, creeps, samples: int = 1) -> None:
+    def sample(self, t: float, speed: float, creeps, samples: int = 1,
+               wheel_speeds=None) -> None:
         """``samples`` controller samples from time t with the speed and the creeps held:
         envelope, ramp and the adhesion controller per axle (one compiled call of the law's
         kernel, ``drives.adhesion_control``)."""
@@ -183,7 +188,8 @@ class TractionChain:
             return
         ctl = self.controller
         self.request = self.ramp.value = ctl.samples(samples, dt, creeps, target,
-                                                     self.ramp.value, self.ramp.rate)
+                                                     self.ramp.value, self.ramp.rate,
+                                                     wheel_speeds)
         self.cut = ctl.cut.copy()
         if self._per_axle:
             self.command = self.request * (1.0 - self.cut)
@@ -207,7 +213,8 @@ class TractionChain:
             while self._next_sample <= self.t + 1e-12:
                 samples += 1
                 self._next_sample += self._period
-            self.sample(self.t, speed, creep(omega, self._radius, speed, self._floor), samples)
+            self.sample(self.t, speed, creep(omega, self._radius, speed, self._floor), samples,
+                        omega)
         np.multiply(omega, self._gear, out=self._omega_m)
         x, mean_torque = self.circuit.step(self.t, self.x, self.command, self._omega_m, h)
         self.circuit.protect(t_end, x)  # a NaN, or a trip (the AC inverter's over-current)

@@ -4,6 +4,7 @@ and the refusal of unknown names and bad values."""
 import math
 
 import control
+from scipy.optimize import minimize_scalar
 import numpy as np
 import pytest
 
@@ -129,3 +130,95 @@ def test_unknown_controllers_and_parameters_are_refused_with_the_choices():
     with pytest.raises(ValueError, match=r"PIControllerParameters.set_point = 1.5 1 is outside"):
         make_controller("pi", {"set_point": 1.5})
     assert math.isfinite(make_controller("readhesion").params.reapply_time)
+
+
+# --- the observer-based laws on a tabulated curve (fast enough for 60 s runs) ------------------
+GRID = np.linspace(0.0, 0.3, 30001)
+TABLE = np.array([axle_force(s) for s in GRID])
+
+
+def table_force(s: float) -> float:
+    return float(np.interp(s, GRID, TABLE))
+
+
+def table_wheel(creep: float, torque: float, substeps: int = 4) -> float:
+    h = DT / substeps
+    f = lambda s: (torque - R * table_force(s)) * R / (J * V)
+    for _ in range(substeps):
+        k1 = f(creep)
+        k2 = f(creep + 0.5 * h * k1)
+        k3 = f(creep + 0.5 * h * k2)
+        k4 = f(creep + h * k3)
+        creep += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return creep
+
+
+def run_tracking(law, request, seconds, creep=0.005, torque_of_time=None):
+    """The wheel with the law; the law sees creep and wheel speed; the torque at the wheel
+    (gear 1 in the law's parameters: the request is the wheel torque here)."""
+    law.reset(1)
+    rows = []
+    for k in range(int(seconds / DT)):
+        req = request if torque_of_time is None else torque_of_time(k * DT)
+        law.samples(1, DT, np.array([creep]), req, req, 1e12, np.array([V * (1 + creep) / R]))
+        applied = req * (1 - law.cut[0])
+        rows.append((creep, law.state[2, 0], law.state[9, 0], R * table_force(creep) / R,
+                     applied))
+        creep = table_wheel(creep, applied)
+    return np.array(rows)
+
+
+WHEEL = {"wheel_radius": R, "gear_ratio": 1.0, "wheel_inertia": J}
+PEAK = minimize_scalar(lambda s: -table_force(s), bounds=(1e-3, 0.3), method="bounded").x
+
+
+def test_peak_seeking_converges_to_the_adhesion_peak():
+    """Target slope 0 on Polach's wet curve (peak 8.5 % creep, flat top): within 60 s the
+    force is within 0.5 % of the peak and the set point within 1.5 % creep of the peak's."""
+    law = make_controller("peak-seeking", {"target_slope": 0.0, **WHEEL})
+    rows = run_tracking(law, 1.3 * R * table_force(PEAK), 60.0)
+    late = rows[-2000:]
+    assert table_force(late[:, 0].mean()) / table_force(PEAK) > 0.995
+    assert abs(late[:, 1].mean() - PEAK) < 0.015
+
+
+@pytest.mark.parametrize("weight", [5.0, 20.0])
+def test_wear_aware_reaches_the_optimum_of_adhesion_less_weighted_wear(weight):
+    """The set point maximising F(s)(1 - w s) (adhesion less w x the wear index mu s Q/A in
+    units of Q/A), found by scipy on the same curve, within 0.3 % creep after 40 s."""
+    best = minimize_scalar(lambda s: -table_force(s) * (1 - weight * s), bounds=(1e-3, 0.3),
+                           method="bounded").x
+    law = make_controller("wear-aware", {"wear_weight": weight, **WHEEL})
+    rows = run_tracking(law, 1.3 * R * table_force(PEAK), 40.0)
+    assert abs(rows[-2000:, 1].mean() - best) < 0.003
+
+
+def test_observer_estimates_the_low_passed_force_and_its_inertia_bias():
+    """Below adhesion with a rising torque (the wheel accelerates relative to the train): with
+    J and R exact the estimate is the true force low-passed with tau; with J 20 % high it is
+    biased by -0.2 J w'/R, w' = V ds/dt / R."""
+    ramp = lambda t: 0.3 * R * table_force(PEAK) * (1 + 2.0 * t)
+    out = {}
+    for factor in (1.0, 1.2):
+        # set point and margin out of reach: the observer alone, the wheel the same in both
+        law = make_controller("observer", {**WHEEL, "wheel_inertia": factor * J,
+                                           "set_point": 0.2, "max_set_point": 0.3,
+                                           "observer_margin": 9.0})
+        rows = run_tracking(law, 0.0, 0.5, torque_of_time=ramp)
+        out[factor] = rows
+    rows = out[1.0]
+    tau = make_controller("observer").params.observer_time_constant
+    filtered = np.zeros(len(rows))
+    filtered[0] = rows[0, 2]
+    for k in range(1, len(rows)):
+        filtered[k] = filtered[k - 1] + DT / tau * (rows[k - 1, 3] - filtered[k - 1])
+    late = slice(200, None)
+    assert np.max(np.abs(rows[late, 2] - filtered[late]) / filtered[late]) < 0.01
+    accel = V * np.gradient(rows[:, 0], DT) / R
+    assert np.allclose(out[1.2][:, 0], rows[:, 0], rtol=0, atol=0)  # the same wheel
+    bias = out[1.2][late, 2] - rows[late, 2]
+    # the bias low-passed like the estimate: compare after the filter's transient
+    expected = np.zeros(len(rows))
+    for k in range(1, len(rows)):
+        expected[k] = expected[k - 1] + DT / tau * (-0.2 * J * accel[k - 1] / R - expected[k - 1])
+    assert np.allclose(bias, expected[late], rtol=0.02, atol=2.0)

@@ -315,7 +315,8 @@ def test_bogie_inverter_splits_torque_by_a_wheel_diameter_mismatch():
 
 
 @pytest.mark.parametrize("name, overrides", [("pi", {"set_point": 0.03}),
-                                             ("readhesion", {})])
+                                             ("readhesion", {}), ("observer", {}),
+                                             ("wear-aware", {"wear_weight": 10.0})])
 def test_adhesion_controllers_run_in_the_coupled_model(name, overrides):
     """The controller family in the 21-DOF run: selected by name, recorded in the summary;
     the PI holds the unloaded leading axles near its set point in the wet, the readhesion law
@@ -326,6 +327,8 @@ def test_adhesion_controllers_run_in_the_coupled_model(name, overrides):
     creep = r["creep"][r.window(3.0, 4.0)]
     if name == "pi":
         assert creep[:, [0, 3]].mean() == pytest.approx(0.03, abs=1.5e-3)
+    elif name == "wear-aware":  # a lower set point than the 4 % threshold on the wet curve
+        assert creep[:, [0, 3]].mean() < 0.04
     else:
         assert creep.max() < 0.04 + 0.01
     with pytest.raises(ValueError, match="has no parameter"):
