@@ -53,7 +53,10 @@ SHARED_FIELDS = tuple(n for n in SCENARIO_FIELDS if n in PARAM_FIELDS)
 CONVENIENCES = ("speed_kmh", "wet_condition", "wet_patch_length_m")
 RUN_NAMES = ("drive", "fidelity")
 #: simulate() keyword options a case may set: name -> check(value) raising ValueError
-OPTION_NAMES = ("step", "output_step", "max_creep", "creep_control")
+OPTION_NAMES = ("step", "output_step", "max_creep", "creep_control", "controller")
+#: prefixes of the drive's and the controller's own parameters (``drive.FIELD``,
+#: ``controller.FIELD``: simulate's ``drive_params`` and ``controller_params``)
+PREFIXED = {"drive.": "drive_params", "controller.": "controller_params"}
 DRIVES = ("dc", "ac", "dc-series", "ac-bogie")
 FIDELITIES = ("averaged", "switching")
 
@@ -63,7 +66,7 @@ def override_names() -> list[str]:
     names = list(CONVENIENCES) + list(RUN_NAMES) + list(OPTION_NAMES) + list(SCENARIO_FIELDS)
     names += [n for n in PARAM_FIELDS if n not in SHARED_FIELDS]
     names += [f"params.{n}" for n in SHARED_FIELDS]
-    return names
+    return names + [f"{prefix}FIELD" for prefix in PREFIXED]
 
 
 def _target(name: str) -> tuple[str, str]:
@@ -73,6 +76,9 @@ def _target(name: str) -> tuple[str, str]:
         return "scenario", name[9:]
     if name.startswith("params.") and name[7:] in PARAM_FIELDS:
         return "params", name[7:]
+    for prefix, option in PREFIXED.items():
+        if name.startswith(prefix) and len(name) > len(prefix):
+            return option, name[len(prefix):]
     if name in CONVENIENCES:
         return "convenience", name
     if name in RUN_NAMES:
@@ -162,7 +168,26 @@ class Case:
     spec = inputs  # the worker's input is the same plain dict
 
 
+def _check_components(drive: str, fidelity: str, opts: dict) -> None:
+    """Build the case's circuit and controller once (before any run): an unknown drive or
+    controller field, or a value out of range, raises the component's own error."""
+    from drives.adhesion_control import make_controller
+    from drives.circuits import make_circuit
+    make_circuit(drive, fidelity=fidelity, options=opts.get("drive_params"))
+    make_controller(opts.get("controller", "threshold"), opts.get("controller_params"))
+
+
 def _check_option(name: str, value):
+    if name in PREFIXED.values():
+        if not isinstance(value, dict):
+            raise ValueError(f"sweep option {name} must be a mapping, got {value!r}")
+        return {k: plain(v) for k, v in value.items()}
+    if name == "controller":
+        from drives.adhesion_control import CONTROLLERS
+        if value not in CONTROLLERS:
+            raise ValueError(f"sweep option controller = {value!r} must be one of "
+                             + ", ".join(CONTROLLERS))
+        return value
     if name == "creep_control":
         if not isinstance(value, bool):
             raise ValueError(f"sweep option creep_control must be true or false, got {value!r}")
@@ -231,6 +256,8 @@ def build(base: Scenario, params: LocomotiveParameters, overrides: dict, drive: 
             run[target] = value
         elif kind == "option":
             opts[target] = value
+        elif kind in PREFIXED.values():
+            opts.setdefault(kind, {})[target] = value
         else:
             conveniences[target] = value
     where = f"sweep case {overrides}"
@@ -251,6 +278,7 @@ def build(base: Scenario, params: LocomotiveParameters, overrides: dict, drive: 
         raise ValueError(f"{where}: drive {drive!r} has only fidelity 'averaged'")
     try:
         opts = {k: _check_option(k, v) for k, v in opts.items()}
+        _check_components(drive, run["fidelity"], opts)
         sc = base
         friction = scenario_changes.pop("friction", sc.friction)
         if isinstance(friction, dict):
