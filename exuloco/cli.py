@@ -101,6 +101,14 @@ def _study(args) -> int:
     if args.study == "wear":
         from studies.wear_study import write_report
         print(write_report(args.out, reuse=args.reuse))
+    elif args.study == "control":
+        from studies.control_study import write_report
+        print(write_report(args.out))
+        return 0
+    elif args.study == "dc-circuit":
+        from studies.dc_circuit import write_report
+        print(write_report(args.out))
+        return 0
     elif args.study == "controllers":
         from studies.controller_design import write_report
         print(write_report(args.out))
@@ -175,7 +183,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.set_defaults(func=_simulate)
 
     study = sub.add_parser("study", help="run a study and write its Markdown report")
-    study.add_argument("study", choices=("wear", "controllers", "sensitivity"))
+    study.add_argument("study", choices=("wear", "controllers", "sensitivity", "control",
+                                         "dc-circuit"))
     study.add_argument("--out", type=Path, required=True, help="output folder")
     study.add_argument("--reuse", action="store_true",
                        help="wear: load runs already saved in OUT/runs instead of re-running")
