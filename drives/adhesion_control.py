@@ -22,6 +22,10 @@ Laws (``CONTROLLERS``):
   cut in proportion to the slip's severity), held while slipping and for ``hold_time``, then
   reapplied along an S-curve (3 x^2 - 2 x^3 of the elapsed fraction) over ``reapply_time``:
   fast at first and levelling off near the power where the slip occurred;
+* ``fuzzy``: a Mamdani controller on the creep error e = s_set - |s| and its rate, five
+  triangular sets each, a diagonal rule table (``FUZZY_RULES``), min-max inference and
+  centroid defuzzification, its output the rate of change of the command fraction (an
+  incremental, PI-like fuzzy controller). OURS: the UQ group's 2014 rule base is not public;
 * ``observer``: a disturbance observer F^ = LPF{(G T - J w')/R} (Ohishi-style; T the torque
   commanded in the last sample, w' from successive wheel speeds) limiting the command to
   (1 + margin) R F^/G, so a slip is cut at its onset, with the creep set-point PI behind it;
@@ -61,7 +65,16 @@ COMMON = ("sample_period", "speed_floor")
 
 
 @dataclass(frozen=True)
-class PIControllerParameters(Parameters):
+class SampledParameters(Parameters):
+    """What every controller has: its sampling and the creep's regularisation."""
+
+    sample_period: float = param(1e-3, "s", "assumed: 1 kHz control sampling", 0.0, 1.0)
+    speed_floor: float = param(0.5, "m/s", "assumed: creep regularisation below 0.5 m/s", 0.0,
+                               100.0)
+
+
+@dataclass(frozen=True)
+class PIControllerParameters(SampledParameters):
     """Creep set-point PI (``pi``)."""
 
     set_point: float = param(0.04, "1", "assumed: the paper's 4 % as the default set point",
@@ -70,13 +83,10 @@ class PIControllerParameters(Parameters):
         20.0, "1", "assumed: the threshold law's tuning (zeta 0.7, wn = 14 rad/s at g = 1 /s)",
         0.0, 1e4, low_open=False)
     integral_gain: float = param(200.0, "1/s", "assumed: as the threshold law", 0.0, 1e6)
-    sample_period: float = param(1e-3, "s", "assumed: 1 kHz control sampling", 0.0, 1.0)
-    speed_floor: float = param(0.5, "m/s", "assumed: creep regularisation below 0.5 m/s", 0.0,
-                               100.0)
 
 
 @dataclass(frozen=True)
-class ReadhesionParameters(Parameters):
+class ReadhesionParameters(SampledParameters):
     """Cut by slip severity and shaped reapplication (``readhesion``)."""
 
     detection: float = param(0.04, "1", "assumed: slip detected at the paper's 4 % creep",
@@ -90,13 +100,10 @@ class ReadhesionParameters(Parameters):
     reapply_time: float = param(
         3.0, "s", "assumed: S-shaped reapplication over 3 s (US 5 610 819: S-curve; no public "
         "duration)", 0.0, 100.0)
-    sample_period: float = param(1e-3, "s", "assumed: 1 kHz control sampling", 0.0, 1.0)
-    speed_floor: float = param(0.5, "m/s", "assumed: creep regularisation below 0.5 m/s", 0.0,
-                               100.0)
 
 
 @dataclass(frozen=True)
-class TrackingParameters(Parameters):
+class TrackingParameters(SampledParameters):
     """Disturbance observer + a set point that tracks a target adhesion slope (``observer``,
     ``peak-seeking``, ``wear-aware``)."""
 
@@ -134,15 +141,91 @@ class TrackingParameters(Parameters):
     min_set_point: float = param(0.005, "1", "assumed: the set point stays above 0.5 %", 0.0,
                                  1.0)
     max_set_point: float = param(0.15, "1", "assumed: and below 15 %", 0.0, 1.0)
-    sample_period: float = param(1e-3, "s", "assumed: 1 kHz control sampling", 0.0, 1.0)
-    speed_floor: float = param(0.5, "m/s", "assumed: creep regularisation below 0.5 m/s", 0.0,
-                               100.0)
 
     def _check(self) -> None:
         if not self.min_set_point < self.set_point < self.max_set_point:
             raise ValueError(f"TrackingParameters.set_point = {self.set_point} must lie in "
                              f"(min_set_point, max_set_point) = ({self.min_set_point}, "
                              f"{self.max_set_point})")
+
+
+@dataclass(frozen=True)
+class FuzzyParameters(SampledParameters):
+    """A Mamdani creep controller on the creep error and its rate (``fuzzy``); OURS, not the
+    2014 paper's, whose rule base is not published."""
+
+    set_point: float = param(0.04, "1", "assumed: the paper's 4 % as the default set point",
+                             0.0, 1.0)
+    error_range: float = param(
+        0.01, "1", "assumed: the error universe +-1 % creep (beyond it, saturated)", 0.0, 1.0)
+    rate_range: float = param(
+        0.2, "1/s", "assumed: the error-rate universe +-0.2 /s (a creep change of 1 % in 50 ms)",
+        0.0, 1e3)
+    output_rate: float = param(
+        10.0, "1/s", "assumed: the largest change of the command fraction, 10 /s (a full cut "
+        "in 0.1 s)", 0.0, 1e4)
+
+
+#: the rule table of ``fuzzy``: output set index (0 NB ... 4 PB) for error set (rows) and
+#: error-rate set (columns), NB NS ZE PS PB: the diagonal (Macvicar-Whelan) table of an
+#: incremental PI-like fuzzy controller, ours
+FUZZY_RULES = np.array([[0, 0, 0, 1, 2],
+                        [0, 0, 1, 2, 3],
+                        [0, 1, 2, 3, 4],
+                        [1, 2, 3, 4, 4],
+                        [2, 3, 4, 4, 4]], dtype=np.int64)
+FUZZY_POINTS = 41  #: the discretised output universe of the centroid
+
+
+@kernel
+def triangle_grades(x):
+    """Membership of x (normalised to [-1, 1], saturated) in NB NS ZE PS PB: triangles at
+    -1, -0.5, 0, 0.5, 1 of half-width 0.5 (the outer ones open to the saturation)."""
+    x = min(max(x, -1.0), 1.0)
+    grades = np.zeros(5)
+    for i in range(5):
+        centre = -1.0 + 0.5 * i
+        grades[i] = max(0.0, 1.0 - abs(x - centre) / 0.5)
+    return grades
+
+
+@kernel
+def mamdani(error, rate, rules):
+    """The Mamdani output in [-1, 1]: min implication, max aggregation, centroid on the
+    discretised universe (triangles as for the inputs)."""
+    ge, gr = triangle_grades(error), triangle_grades(rate)
+    num = 0.0
+    den = 0.0
+    for k in range(FUZZY_POINTS):
+        y = -1.0 + 2.0 * k / (FUZZY_POINTS - 1)
+        mu = 0.0
+        for i in range(5):
+            for j in range(5):
+                w = min(ge[i], gr[j])
+                if w > 0.0:
+                    centre = -1.0 + 0.5 * rules[i, j]
+                    mu = max(mu, min(w, max(0.0, 1.0 - abs(y - centre) / 0.5)))
+        num += mu * y
+        den += mu
+    return num / den if den > 0 else 0.0
+
+
+@kernel
+def fuzzy_samples(samples, dt, creep, omega, target, ramp_value, ramp_rate, state, c):
+    """The fuzzy law (state rows: cut, command fraction, previous error; c: set point, error
+    range, rate range, output rate) with ``FUZZY_RULES``."""
+    rules = FUZZY_RULES
+    for _ in range(samples):
+        ramp_value = ramp_step(ramp_value, target, ramp_rate, dt)
+        for a in range(creep.shape[0]):
+            error = c[0] - abs(creep[a])
+            rate = (error - state[2, a]) / dt
+            state[2, a] = error
+            du = mamdani(error / c[1], rate / c[2], rules)
+            f = min(max(state[1, a] + c[3] * du * dt, 0.0), 1.0)
+            state[1, a] = f
+            state[0, a] = 1.0 - f
+    return ramp_value
 
 
 @kernel
@@ -347,6 +430,13 @@ def _readhesion(p: ReadhesionParameters) -> AdhesionController:
                               (0.0, 0.0, 1e9))  # long after any slip: nothing to reapply
 
 
+def _fuzzy(p: FuzzyParameters) -> AdhesionController:
+    # at rest: the full request, no error history
+    return AdhesionController("fuzzy", p, fuzzy_samples, (p.set_point, p.error_range,
+                                                          p.rate_range, p.output_rate),
+                              (0.0, 1.0, p.set_point))
+
+
 def _tracking(name: str):
     def build(p: TrackingParameters) -> AdhesionController:
         target = {"observer": float("nan"), "peak-seeking": p.target_slope,
@@ -368,6 +458,7 @@ def _tracking(name: str):
 CONTROLLERS = {"threshold": (CreepControllerParameters, _threshold),
                "pi": (PIControllerParameters, _pi),
                "readhesion": (ReadhesionParameters, _readhesion),
+               "fuzzy": (FuzzyParameters, _fuzzy),
                "observer": (TrackingParameters, _tracking("observer")),
                "peak-seeking": (TrackingParameters, _tracking("peak-seeking")),
                "wear-aware": (TrackingParameters, _tracking("wear-aware"))}

@@ -58,7 +58,8 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
              controller_params: dict | None = None,
              creep_control: bool = True, substep: float | None = None,
              integrator: str | None = None, slip_control: str | None = None,
-             drive_params: dict | None = None, max_creep: float = 0.5,
+             drive_params: dict | None = None, weight_transfer: bool = False,
+             max_creep: float = 0.5,
              progress: Callable[[float, float], None] | None = None
              ) -> Results:
     """Run ``scenario`` with the ``drive`` on the locomotive ``params``; return ``Results``.
@@ -92,6 +93,9 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
     drive_params : overrides {field: value} of the drive's parameters (the circuit's motor,
         converter and controller dataclasses, e.g. ``{"excitation_time_constant": 0.1}`` for
         "dc-series"); an unknown field or a value out of range is refused before the run
+    weight_transfer : weight-transfer compensation: each axle's request in proportion to its
+        normal force at the quasi-static start (the traction's load transfer included), the
+        total kept (``TractionChain.set_load_shares``)
     max_creep : |creep| above this on any axle stops the run as diverged [1]
     progress : called as progress(t, duration) about every 0.5 s simulated
 
@@ -124,7 +128,8 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
     if not 0 < max_creep <= 10:
         raise ValueError(f"max_creep = {max_creep!r} is outside the allowed range (0, 10]")
     chain = TractionChain(drive, AXLES, sc.notch, p, fidelity, controller, creep_control, substep,
-                          integrator, slip_control, drive_params, controller_params)
+                          integrator, slip_control, drive_params, controller_params,
+                          weight_transfer)
 
     record: list = []
     failure: list = []
@@ -166,6 +171,14 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
                              initial_speed=sc.initial_speed, load_force=sc.load_force,
                              load_mass=sc.load_mass)
     start = model.current_state()
+    if chain.weight_transfer:
+        # the shares from the start's load transfer; the start is then found again with them
+        chain.set_load_shares(start.normal_force)
+        chain.start(start.speed, start.angular_speed)
+        model = build_locomotive(p, friction=friction, torque=hook,
+                                 initial_speed=sc.initial_speed, load_force=sc.load_force,
+                                 load_mass=sc.load_mass)
+        start = model.current_state()
     chain.start(start.speed, start.angular_speed)  # the drives at the equilibrium wheel speeds
     model._apply_torque(chain.torque)
     t0 = _time.perf_counter()

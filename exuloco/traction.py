@@ -103,6 +103,9 @@ class TractionChain:
         (a ``CreepControllerParameters`` is the threshold law); the threshold, set point or
         detection creep defaults to ``params.creep_threshold``
     controller_params : overrides {field: value} of the controller's parameters
+    weight_transfer : share the request among the axles by their estimated load
+        (``set_load_shares``: the normal forces of the start, the load transfer of the
+        traction included), keeping the total; off: the same request on every axle
     creep_control : False runs without the creep controller (torque = request)
     substep : sub-step of the drives [s] (default by drive, ``SUBSTEP_TIME``)
     integrator : "rk4" | "exponential" | "euler" (default by drive, ``INTEGRATOR``)
@@ -118,7 +121,7 @@ class TractionChain:
                  controller: CreepControllerParameters | None = None, creep_control: bool = True,
                  substep: float | None = None, integrator: str | None = None,
                  slip_control: str | None = None, drive_params: dict | None = None,
-                 controller_params: dict | None = None):
+                 controller_params: dict | None = None, weight_transfer: bool = False):
         self.kind = str(drive).lower()
         self.fidelity = fidelity
         self.axles = int(axles)
@@ -147,6 +150,9 @@ class TractionChain:
         self.slip_control = slip_control if slip_control is not None else \
             ("axle" if self.circuit.slip_actuator == "axle" else self.circuit.slip_actuator)
         self._per_axle = all(len(g) == 1 for g in self.groups)
+        self.weight_transfer = bool(weight_transfer)
+        #: each axle's share of the request (mean 1): 1 without weight-transfer compensation
+        self.load_shares = np.ones(self.axles)
         self.substep = getattr(self.circuit, "substep", None)
         self.integrator = getattr(self.circuit, "integrator", "rk4")
         # the ramp acts on the locomotive's tractive effort; per motor torque it scales
@@ -159,13 +165,24 @@ class TractionChain:
         self._period = self.controller_params.sample_period
 
     # ------------------------------------------------------------------------------------
+    def set_load_shares(self, normal_forces) -> None:
+        """Weight-transfer feedforward: each axle's request in proportion to its estimated
+        normal force [N] (a fixed calibration, as locomotives carry; here the 21-DOF model's
+        quasi-static start under the notch's traction). The total request is kept."""
+        if not self.weight_transfer:
+            return
+        n = np.asarray(normal_forces, dtype=float)
+        if n.shape != (self.axles,) or not np.all(np.isfinite(n)) or np.any(n <= 0):
+            raise ValueError(f"normal_forces must be {self.axles} positive numbers, got {n}")
+        self.load_shares = n / n.mean()
+
     def start(self, speed: float, angular_speed) -> np.ndarray:
         """Steady state at the start: the full request, no cut; returns wheel torques [N m]."""
         request = self._envelope_request(speed)
         self.ramp.reset(request)
         self.controller.reset(self.axles)  # one state per axle: the law runs on the bank
         self.request = request
-        self.command = np.full(self.axles, request)
+        self.command = request * self.load_shares
         self.cut = np.zeros(self.axles)
         omega_m = self._gear * np.asarray(angular_speed, float)
         self.x = self.circuit.initial_state(self.command, omega_m)
@@ -184,7 +201,7 @@ class TractionChain:
         if not self.creep_control:
             for _ in range(samples):
                 self.request = self.ramp.step(dt, target)
-            self.command = np.full(self.axles, self.request)
+            self.command = self.request * self.load_shares
             return
         ctl = self.controller
         self.request = self.ramp.value = ctl.samples(samples, dt, creeps, target,
@@ -192,11 +209,12 @@ class TractionChain:
                                                      wheel_speeds)
         self.cut = ctl.cut.copy()
         if self._per_axle:
-            self.command = self.request * (1.0 - self.cut)
+            self.command = self.request * self.load_shares * (1.0 - self.cut)
         else:  # one actuator per group: the group's worst cut for all its axles
             command = np.empty(self.axles)
             for group in self.groups:
-                command[list(group)] = self.request * (1.0 - float(self.cut[list(group)].max()))
+                g = list(group)
+                command[g] = self.request * self.load_shares[g] * (1.0 - float(self.cut[g].max()))
             self.command = command
 
     def advance(self, t_end: float, speed: float, angular_speed) -> np.ndarray:

@@ -37,9 +37,12 @@ from exuloco.results import CONDITION_NAMES  # noqa: E402
 
 SCENARIOS = ("dry-wet-dry-polach", "dry-wet-dry")
 DRIVES = ("ac", "dc")
-#: (controller, parameter overrides) of the comparison
-CASES = (("threshold", {}), ("pi", {"set_point": 0.03}), ("readhesion", {}), ("observer", {}),
-         ("peak-seeking", {}), ("wear-aware", {"wear_weight": 10.0}))
+#: (controller, parameter overrides) of the comparison; "+ weight transfer" entries run the
+#: threshold law with the weight-transfer feedforward (each axle's request by its load)
+CASES = (("threshold", {}), ("pi", {"set_point": 0.03}), ("readhesion", {}),
+         ("fuzzy", {}), ("observer", {}), ("peak-seeking", {}),
+         ("wear-aware", {"wear_weight": 10.0}), ("threshold + weight transfer", {}))
+WEIGHT_TRANSFER = " + weight transfer"
 WEIGHTS = (1.0, 3.0, 6.0, 10.0, 15.0, 25.0)   #: wear-aware weights of the front
 SLIP_EVENT_CREEP = 0.045                        #: an upward crossing counts as a slip event
 WET_WINDOW = (14.0, 20.0)                       #: the wet points of the plane [s]
@@ -79,8 +82,9 @@ def metrics(r) -> dict:
 def _run(scenario_name: str, drive: str, controller: str, params: dict) -> dict:
     from exuloco import simulate
     from exuloco.scenario import scenario
-    r = simulate(scenario(scenario_name), drive=drive, controller=controller,
-                 controller_params=params)
+    law = controller.replace(WEIGHT_TRANSFER, "")
+    r = simulate(scenario(scenario_name), drive=drive, controller=law,
+                 controller_params=params, weight_transfer=controller.endswith(WEIGHT_TRANSFER))
     out = metrics(r)
     out.update(controller=controller, params=params, scenario=scenario_name, drive=drive)
     return out
@@ -255,7 +259,10 @@ def write_report(out, client=None, quick: bool = False) -> Path:
                      f"{r['wet_wear_rate_g_s']:.2f} | "
                      f"{100 * (r['wet_wear_rate_g_s'] / reference['wet_wear_rate_g_s'] - 1):+.0f} % "
                      f"| {on_front - r['wet_traction_kN']:.1f} |")
-    wet = [r for r in runs if r["scenario"] == SCENARIOS[0] and r["drive"] == "ac"]
+    wet = [r for r in runs if r["scenario"] == SCENARIOS[0] and r["drive"] == "ac"
+           and not r["controller"].endswith(WEIGHT_TRANSFER)]
+    wt = next((r for r in runs if r["scenario"] == SCENARIOS[0] and r["drive"] == "ac"
+               and r["controller"].endswith(WEIGHT_TRANSFER)), None)
     gap = max(abs(float(np.interp(r["wet_wear_rate_g_s"], front[1], front[0]))
                   - r["wet_traction_kN"]) for r in wet)
     low = min(wet, key=lambda r: r["wet_wear_rate_g_s"])
@@ -273,7 +280,15 @@ def write_report(out, client=None, quick: bool = False) -> Path:
         f"{100 * (high['wet_traction_kN'] / ref_wet_t - 1):.1f} % traction for "
         f"{100 * (high['wet_wear_rate_g_s'] / ref_wet_w - 1):+.0f} % wear. On the paper's own "
         "wet set (`dry-wet-dry`) no axle reaches any set point and all controllers coincide. "
-        "The trackers (peak-seeking, wear-aware) learn the curve only while traction is "
+        + ("" if wt is None else
+           "Weight-transfer feedforward (the request shared by each axle's load at the start) "
+           "moves the locomotive above this front (which assumes an equal request per axle): "
+           "with the same 4 % threshold, the unloaded leading axles are asked for less, no axle "
+           f"is held at the threshold, and the wet traction is "
+           f"{100 * (wt['wet_traction_kN'] / ref_wet_t - 1):+.1f} % with "
+           f"{100 * (wt['wet_wear_rate_g_s'] / ref_wet_w - 1):+.0f} % wear: more traction and "
+           "less wear at once, the largest gain of the study. ")
+        + "The trackers (peak-seeking, wear-aware) learn the curve only while traction is "
         "limited, here 10 s of wet rail; the weight sweep below saturates above w = 10 for "
         "that reason (the set point cannot move further in ten dither periods).",
         "",

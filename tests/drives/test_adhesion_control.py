@@ -52,6 +52,7 @@ def run(law, request: float, seconds: float, creep: float = 0.005) -> tuple:
     ("pi", {"set_point": 0.03}, 0.03),
     ("threshold", {"threshold": 0.03}, 0.03),
     ("pi", {"set_point": 0.05}, 0.05),
+    ("fuzzy", {"set_point": 0.03}, 0.03),
 ])
 def test_a_demand_above_the_curve_settles_at_the_set_point_with_its_force(name, overrides,
                                                                           target):
@@ -122,9 +123,9 @@ def test_readhesion_cuts_by_severity_then_reapplies_along_the_s_curve():
 
 
 def test_unknown_controllers_and_parameters_are_refused_with_the_choices():
-    with pytest.raises(ValueError, match="unknown controller 'fuzzy'; valid controllers: "
-                                         "'threshold', 'pi', 'readhesion'"):
-        make_controller("fuzzy")
+    with pytest.raises(ValueError, match="unknown controller 'neural'; valid controllers: "
+                                         "'threshold', 'pi', 'readhesion', 'fuzzy'"):
+        make_controller("neural")
     with pytest.raises(ValueError, match="controller 'pi' has no parameter 'setpoint'; valid: "):
         make_controller("pi", {"setpoint": 0.03})
     with pytest.raises(ValueError, match=r"PIControllerParameters.set_point = 1.5 1 is outside"):
@@ -222,3 +223,13 @@ def test_observer_estimates_the_low_passed_force_and_its_inertia_bias():
     for k in range(1, len(rows)):
         expected[k] = expected[k - 1] + DT / tau * (-0.2 * J * accel[k - 1] / R - expected[k - 1])
     assert np.allclose(bias, expected[late], rtol=0.02, atol=2.0)
+
+
+def test_fuzzy_rule_table_is_odd_and_its_output_is_zero_at_rest():
+    """The diagonal table is antisymmetric about ZE, ZE -> ZE: no change without an error
+    (the incremental controller then holds its output: zero steady-state error)."""
+    from drives.adhesion_control import FUZZY_RULES, mamdani
+    assert np.all(FUZZY_RULES + FUZZY_RULES[::-1, ::-1] == 4)
+    assert mamdani(0.0, 0.0, FUZZY_RULES) == pytest.approx(0.0, abs=1e-12)
+    assert mamdani(0.6, 0.1, FUZZY_RULES) == pytest.approx(-mamdani(-0.6, -0.1, FUZZY_RULES))
+    assert mamdani(1.0, 1.0, FUZZY_RULES) > 0.6 and mamdani(-1.0, -1.0, FUZZY_RULES) < -0.6

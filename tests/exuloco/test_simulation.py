@@ -316,6 +316,7 @@ def test_bogie_inverter_splits_torque_by_a_wheel_diameter_mismatch():
 
 @pytest.mark.parametrize("name, overrides", [("pi", {"set_point": 0.03}),
                                              ("readhesion", {}), ("observer", {}),
+                                             ("fuzzy", {"set_point": 0.03}),
                                              ("wear-aware", {"wear_weight": 10.0})])
 def test_adhesion_controllers_run_in_the_coupled_model(name, overrides):
     """The controller family in the 21-DOF run: selected by name, recorded in the summary;
@@ -325,7 +326,7 @@ def test_adhesion_controllers_run_in_the_coupled_model(name, overrides):
     s = r.summary()
     assert s["controller"] == name and s["controller_params"] == overrides
     creep = r["creep"][r.window(3.0, 4.0)]
-    if name == "pi":
+    if name in ("pi", "fuzzy"):
         assert creep[:, [0, 3]].mean() == pytest.approx(0.03, abs=1.5e-3)
     elif name == "wear-aware":  # a lower set point than the 4 % threshold on the wet curve
         assert creep[:, [0, 3]].mean() < 0.04
@@ -333,3 +334,19 @@ def test_adhesion_controllers_run_in_the_coupled_model(name, overrides):
         assert creep.max() < 0.04 + 0.01
     with pytest.raises(ValueError, match="has no parameter"):
         simulate(SHORT_WET, controller=name, controller_params={"gain": 1.0})
+
+
+def test_weight_transfer_feedforward_keeps_the_total_and_unloads_the_leading_axles():
+    """Each axle's request in proportion to its start normal force: the locomotive's total is
+    kept, the unloaded leading axles (1, 4) get less, and in the wet they creep less than the
+    same controller without it."""
+    with_wt = simulate(SHORT_WET, drive="ac", weight_transfer=True)
+    without = simulate(SHORT_WET, drive="ac")
+    dry = with_wt.window(0.5, 1.0)
+    command, request = with_wt["torque_command"][dry], with_wt["torque_request"][dry]
+    np.testing.assert_allclose(command.sum(axis=1), 6 * request, rtol=1e-12)
+    normal = with_wt["normal_force"][0]
+    np.testing.assert_allclose(command[0] / command[0].mean(), normal / normal.mean(), rtol=0.02)
+    assert command[0, 0] < command[0, 2] and command[0, 3] < command[0, 5]
+    wet = with_wt.window(3.0, 4.0)
+    assert with_wt["creep"][wet][:, [0, 3]].mean() < without["creep"][wet][:, [0, 3]].mean()
