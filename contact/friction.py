@@ -120,7 +120,26 @@ def _builtin_sets() -> dict[str, FrictionCondition]:
         }
 
 
+#: sanding's factor on mu0 by base condition (derived: ../shared/reference/FRICTION.md 2-3):
+#: no gain on dry rail (Skipper, Chalisey & Lewis 2018), wet 0.18-0.20 -> 0.22-0.25 (Moore,
+#: via Open Rails): x 1.2
+SANDING_FACTORS = {"dry": 1.0, "polach-dry": 1.0, "wet": 1.2, "polach-wet": 1.2}
+
+
+def _sanded(base: FrictionCondition, factor: float) -> FrictionCondition:
+    """The base set with mu0 x factor; its wear coefficient the dry one (assumed: sand in the
+    contact makes it abrasive, a dry contact's wear; no measured coefficient is public)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PolachRuleWarning)
+        return base.replace(name=f"sanded-{base.name}", mu0=base.mu0 * factor,
+                            wear_coefficient=_K0_DRY,
+                            source=f"derived: {base.name} with mu0 x {factor} (sanding, "
+                            "FRICTION.md: no gain dry, about x 1.2 wet); k0 assumed dry")
+
+
 CONDITIONS: dict[str, FrictionCondition] = _builtin_sets()
+CONDITIONS.update({f"sanded-{name}": _sanded(CONDITIONS[name], factor)
+                   for name, factor in SANDING_FACTORS.items()})
 
 
 def condition(name_or_condition) -> FrictionCondition:

@@ -493,3 +493,64 @@ def make_controller(name="threshold", overrides: dict | None = None,
             return build(name)
     return CONTROLLERS[name][1](controller_parameters(name, overrides, defaults)) \
         if name in CONTROLLERS else controller_parameters(name)  # raises, naming the choices
+
+
+@dataclass(frozen=True)
+class SandingParameters(Parameters):
+    """Automatic sanding on wheel slip (a supervisory add-on to any controller)."""
+
+    trigger: float = param(
+        0.035, "1", "assumed: sand when an axle's creep exceeds 3.5 %, just below the paper's "
+        "4 % threshold (no published locomotive trigger: FRICTION.md 3)", 0.0, 1.0)
+    delay: float = param(
+        1.0, "s", "assumed: 1 s from the trigger to sand in the contact (an unsourced estimate "
+        "in a tram-simulator note; no measured delay is public)", 0.0, 100.0, low_open=False)
+    hold_time: float = param(
+        5.0, "s", "assumed: sanding continues 5 s after the last trigger", 0.0, 1e3,
+        low_open=False)
+    max_speed: float = param(
+        30.0, "m/s", "assumed: no sanding above 108 km/h (Open Rails' default "
+        "SanderSpeedOfMpS 30 m/s)", 0.0, 200.0)
+    axles_per_sander: int = param(
+        3, "1", "assumed: a sander ahead of the leading axle of each bogie; its sand reaches "
+        "that bogie's three axles (sand helps the wheelsets after the sanding axle, FRICTION.md "
+        "3)", 1, 24, closed=True)
+
+
+class Sander:
+    """Sanders over groups of ``axles_per_sander`` axles: a group is sanded from ``delay``
+    after any of its axles' creep exceeds ``trigger`` (below ``max_speed``) until ``hold_time``
+    after the last such sample plus the delay.
+
+    Example
+    -------
+    >>> s = Sander(SandingParameters(), 6)
+    >>> s.update(np.array([0.05, 0, 0, 0, 0, 0]), 12.5, 0.0).tolist()
+    [False, False, False, False, False, False]
+    >>> s.update(np.zeros(6), 12.5, 1.5).tolist()
+    [True, True, True, False, False, False]
+    """
+
+    def __init__(self, params: SandingParameters | None, axles: int):
+        self.params = SandingParameters() if params is None else params
+        self.axles = int(axles)
+        self.groups = [list(range(g, min(g + self.params.axles_per_sander, self.axles)))
+                       for g in range(0, self.axles, self.params.axles_per_sander)]
+        self.last_trigger = np.full(len(self.groups), -np.inf)  # time of the last trigger [s]
+        self.first_trigger = np.full(len(self.groups), np.inf)  # start of the current sanding
+
+    def update(self, creeps, speed: float, t: float) -> np.ndarray:
+        """Sanded axles (bool per axle) at time ``t`` [s] for the creeps [1] and the vehicle
+        speed [m/s] measured then."""
+        p = self.params
+        creeps = np.abs(np.asarray(creeps, dtype=float))
+        sanded = np.zeros(self.axles, dtype=bool)
+        for k, group in enumerate(self.groups):
+            if abs(speed) < p.max_speed and creeps[group].max() > p.trigger:
+                if t - self.last_trigger[k] > p.hold_time:  # a new sanding starts
+                    self.first_trigger[k] = t
+                self.last_trigger[k] = t
+            on = (t >= self.first_trigger[k] + p.delay
+                  and t <= self.last_trigger[k] + p.hold_time + p.delay)
+            sanded[group] = on
+        return sanded

@@ -32,6 +32,7 @@ import numpy as np
 from drives import CreepControllerParameters
 from exuloco.defaults import DEFAULT_STEP
 from exuloco.parameters import LocomotiveParameters, parameter_set
+from contact import CONDITIONS
 from exuloco.results import CONDITION_NAMES, Results, add_wear
 from exuloco.scenario import Scenario, TimeSchedule, scenario as _preset
 from exuloco.traction import TractionChain
@@ -59,7 +60,7 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
              creep_control: bool = True, substep: float | None = None,
              integrator: str | None = None, slip_control: str | None = None,
              drive_params: dict | None = None, weight_transfer: bool = False,
-             max_creep: float = 0.5,
+             sanding=None, max_creep: float = 0.5,
              progress: Callable[[float, float], None] | None = None
              ) -> Results:
     """Run ``scenario`` with the ``drive`` on the locomotive ``params``; return ``Results``.
@@ -96,6 +97,10 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
     weight_transfer : weight-transfer compensation: each axle's request in proportion to its
         normal force at the quasi-static start (the traction's load transfer included), the
         total kept (``TractionChain.set_load_shares``)
+    sanding : automatic sanding on slip: None or False (off), True (the defaults), a dict of
+        ``SandingParameters`` fields, or a ``drives.adhesion_control.SandingParameters``: a
+        bogie's axles run on the sanded variant of their condition (``sanded-<name>``; no gain
+        on dry rail) from the delay after a slip until the hold time after it
     max_creep : |creep| above this on any axle stops the run as diverged [1]
     progress : called as progress(t, duration) about every 0.5 s simulated
 
@@ -129,7 +134,7 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
         raise ValueError(f"max_creep = {max_creep!r} is outside the allowed range (0, 10]")
     chain = TractionChain(drive, AXLES, sc.notch, p, fidelity, controller, creep_control, substep,
                           integrator, slip_control, drive_params, controller_params,
-                          weight_transfer)
+                          weight_transfer, sanding)
 
     record: list = []
     failure: list = []
@@ -145,7 +150,7 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
                     f"creep on axle {axle + 1} = {float(state.creep[axle]):.4g} (limit {max_creep}) at "
                     f"t = {chain.t:.6g} s: the run diverged")
             record.append((chain.t, chain.x.copy(), chain.request, chain.command.copy(),
-                           chain.cut.copy()))
+                           chain.cut.copy(), chain.sanded.copy()))
             torque = chain.advance(t, state.speed, state.angular_speed)
         except (SimulationDiverged, FloatingPointError) as err:
             failure.append(SimulationDiverged(str(err)))
@@ -161,11 +166,17 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
 
     schedule = sc.friction
     if isinstance(schedule, TimeSchedule):  # the same for every wheel: positions not needed
-        def friction(t, positions):
+        def base_friction(t, positions):
             return (schedule.condition_at(t),) * AXLES
     else:
-        def friction(t, positions):
+        def base_friction(t, positions):
             return schedule.conditions(t, [x - origin for x in positions])
+    if chain.sander is None:
+        friction = base_friction
+    else:  # sand on the rail where the sander acts: the sanded variant of the condition
+        def friction(t, positions):
+            return tuple(f"sanded-{c}" if on and f"sanded-{c}" in CONDITIONS else c
+                         for c, on in zip(base_friction(t, positions), chain.sanded))
 
     model = build_locomotive(p, friction=friction, torque=hook,
                              initial_speed=sc.initial_speed, load_force=sc.load_force,
@@ -224,6 +235,7 @@ def _series(out: dict, record: list, chain: TractionChain, every: int, origin: f
     series["torque_request"] = np.array([record[j][2] for j in sel])
     series["torque_command"] = np.stack([record[j][3] for j in sel])
     series["creep_cut"] = np.stack([record[j][4] for j in sel])
+    series["sanding"] = np.stack([record[j][5] for j in sel]).astype(float)
     # the circuit's own series: motor torque and current per axle, its shared states
     motor_speeds = params.gear_ratio * series["angular_speed"]
     series.update(chain.circuit.series(x, motor_speeds, series["torque_command"]))

@@ -34,7 +34,7 @@ import numpy as np
 
 from drives import (TRACTIVE_EFFORT_RATE, ACDrive, CreepController, CreepControllerParameters,
                     DCDrive, EnvelopeParameters, EnvelopeTable, RampLimiter, circuits, creep)
-from drives.adhesion_control import make_controller
+from drives.adhesion_control import Sander, SandingParameters, make_controller
 from exuloco._fields import lookup
 from exuloco.parameters import LocomotiveParameters
 
@@ -70,6 +70,21 @@ def make_drive(kind: str, fidelity: str = "averaged"):
     return ACDrive(fidelity=fidelity)
 
 
+def make_sander(sanding, axles: int):
+    """A ``Sander`` from None/False (none), True (defaults), a dict of ``SandingParameters``
+    fields or the parameters themselves."""
+    if sanding is None or sanding is False:
+        return None
+    if sanding is True:
+        return Sander(SandingParameters(), axles)
+    if isinstance(sanding, dict):
+        return Sander(SandingParameters().replace(**sanding), axles)
+    if isinstance(sanding, SandingParameters):
+        return Sander(sanding, axles)
+    raise TypeError(f"sanding must be None, a bool, a dict or SandingParameters, got "
+                    f"{sanding!r}")
+
+
 def slip_groups(circuit, slip_control: str | None) -> tuple:
     """The axle groups that share one slip-control cut: the circuit's actuators (None), each
     axle ("axle", only where the circuit has an actuator per axle) or all ("common")."""
@@ -103,6 +118,7 @@ class TractionChain:
         (a ``CreepControllerParameters`` is the threshold law); the threshold, set point or
         detection creep defaults to ``params.creep_threshold``
     controller_params : overrides {field: value} of the controller's parameters
+    sanding : automatic sanding (``make_sander``): None/False, True, a dict or parameters
     weight_transfer : share the request among the axles by their estimated load
         (``set_load_shares``: the normal forces of the start, the load transfer of the
         traction included), keeping the total; off: the same request on every axle
@@ -121,7 +137,8 @@ class TractionChain:
                  controller: CreepControllerParameters | None = None, creep_control: bool = True,
                  substep: float | None = None, integrator: str | None = None,
                  slip_control: str | None = None, drive_params: dict | None = None,
-                 controller_params: dict | None = None, weight_transfer: bool = False):
+                 controller_params: dict | None = None, weight_transfer: bool = False,
+                 sanding=None):
         self.kind = str(drive).lower()
         self.fidelity = fidelity
         self.axles = int(axles)
@@ -151,6 +168,9 @@ class TractionChain:
             ("axle" if self.circuit.slip_actuator == "axle" else self.circuit.slip_actuator)
         self._per_axle = all(len(g) == 1 for g in self.groups)
         self.weight_transfer = bool(weight_transfer)
+        #: automatic sanding (``drives.adhesion_control.Sander``) or None; sanded axles
+        self.sander = make_sander(sanding, self.axles)
+        self.sanded = np.zeros(self.axles, dtype=bool)
         #: each axle's share of the request (mean 1): 1 without weight-transfer compensation
         self.load_shares = np.ones(self.axles)
         self.substep = getattr(self.circuit, "substep", None)
@@ -231,8 +251,10 @@ class TractionChain:
             while self._next_sample <= self.t + 1e-12:
                 samples += 1
                 self._next_sample += self._period
-            self.sample(self.t, speed, creep(omega, self._radius, speed, self._floor), samples,
-                        omega)
+            creeps = creep(omega, self._radius, speed, self._floor)
+            self.sample(self.t, speed, creeps, samples, omega)
+            if self.sander is not None:
+                self.sanded = self.sander.update(creeps, speed, self.t)
         np.multiply(omega, self._gear, out=self._omega_m)
         x, mean_torque = self.circuit.step(self.t, self.x, self.command, self._omega_m, h)
         self.circuit.protect(t_end, x)  # a NaN, or a trip (the AC inverter's over-current)

@@ -41,8 +41,10 @@ DRIVES = ("ac", "dc")
 #: threshold law with the weight-transfer feedforward (each axle's request by its load)
 CASES = (("threshold", {}), ("pi", {"set_point": 0.03}), ("readhesion", {}),
          ("fuzzy", {}), ("observer", {}), ("peak-seeking", {}),
-         ("wear-aware", {"wear_weight": 10.0}), ("threshold + weight transfer", {}))
+         ("wear-aware", {"wear_weight": 10.0}), ("threshold + weight transfer", {}),
+         ("threshold + sanding", {}))
 WEIGHT_TRANSFER = " + weight transfer"
+SANDING = " + sanding"
 WEIGHTS = (1.0, 3.0, 6.0, 10.0, 15.0, 25.0)   #: wear-aware weights of the front
 SLIP_EVENT_CREEP = 0.045                        #: an upward crossing counts as a slip event
 WET_WINDOW = (14.0, 20.0)                       #: the wet points of the plane [s]
@@ -82,9 +84,10 @@ def metrics(r) -> dict:
 def _run(scenario_name: str, drive: str, controller: str, params: dict) -> dict:
     from exuloco import simulate
     from exuloco.scenario import scenario
-    law = controller.replace(WEIGHT_TRANSFER, "")
+    law = controller.replace(WEIGHT_TRANSFER, "").replace(SANDING, "")
     r = simulate(scenario(scenario_name), drive=drive, controller=law,
-                 controller_params=params, weight_transfer=controller.endswith(WEIGHT_TRANSFER))
+                 controller_params=params, weight_transfer=controller.endswith(WEIGHT_TRANSFER),
+                 sanding=controller.endswith(SANDING))
     out = metrics(r)
     out.update(controller=controller, params=params, scenario=scenario_name, drive=drive)
     return out
@@ -260,7 +263,9 @@ def write_report(out, client=None, quick: bool = False) -> Path:
                      f"{100 * (r['wet_wear_rate_g_s'] / reference['wet_wear_rate_g_s'] - 1):+.0f} % "
                      f"| {on_front - r['wet_traction_kN']:.1f} |")
     wet = [r for r in runs if r["scenario"] == SCENARIOS[0] and r["drive"] == "ac"
-           and not r["controller"].endswith(WEIGHT_TRANSFER)]
+           and not r["controller"].endswith((WEIGHT_TRANSFER, SANDING))]
+    sand = next((r for r in runs if r["scenario"] == SCENARIOS[0] and r["drive"] == "ac"
+                 and r["controller"].endswith(SANDING)), None)
     wt = next((r for r in runs if r["scenario"] == SCENARIOS[0] and r["drive"] == "ac"
                and r["controller"].endswith(WEIGHT_TRANSFER)), None)
     gap = max(abs(float(np.interp(r["wet_wear_rate_g_s"], front[1], front[0]))
@@ -288,6 +293,15 @@ def write_report(out, client=None, quick: bool = False) -> Path:
            f"{100 * (wt['wet_traction_kN'] / ref_wet_t - 1):+.1f} % with "
            f"{100 * (wt['wet_wear_rate_g_s'] / ref_wet_w - 1):+.0f} % wear: more traction and "
            "less wear at once, the largest gain of the study. ")
+        + ("" if sand is None else
+           f"Sanding on slip changes the wet traction by "
+           f"{100 * (sand['wet_traction_kN'] / ref_wet_t - 1):+.1f} % and the wet wear by "
+           f"{100 * (sand['wet_wear_rate_g_s'] / ref_wet_w - 1):+.0f} % in this window "
+           f"({100 * (sand['traction_kN_mean'] / reference['traction_kN_mean'] - 1):+.1f} % and "
+           f"{100 * (sand['wear_mass_g'] / reference['wear_mass_g'] - 1):+.0f} % over the run): "
+           "it cycles (the sand brings the creep below the trigger, the hold time ends, the "
+           "wheel slips again), and the sanded contact is given the dry wear coefficient "
+           "(assumed: no measured one is public), so its wear cost rests on that assumption. ")
         + "The trackers (peak-seeking, wear-aware) learn the curve only while traction is "
         "limited, here 10 s of wet rail; the weight sweep below saturates above w = 10 for "
         "that reason (the set point cannot move further in ten dither periods).",

@@ -350,3 +350,26 @@ def test_weight_transfer_feedforward_keeps_the_total_and_unloads_the_leading_axl
     assert command[0, 0] < command[0, 2] and command[0, 3] < command[0, 5]
     wet = with_wt.window(3.0, 4.0)
     assert with_wt["creep"][wet][:, [0, 3]].mean() < without["creep"][wet][:, [0, 3]].mean()
+
+
+def test_sanding_on_slip_puts_the_sanded_condition_under_the_bogie_and_costs_wear():
+    """A slip past the trigger sands the bogie after the delay: its axles run on the sanded
+    wet set (mu0 x 1.2, the dry wear coefficient: assumed), the traction rises and the wear
+    with it; dry rail gains nothing from sand (FRICTION.md)."""
+    from contact import CONDITIONS, condition
+    assert condition("sanded-dry").mu0 == condition("dry").mu0
+    assert condition("sanded-polach-wet").mu0 == pytest.approx(1.2 * condition("polach-wet").mu0)
+    r = simulate(SHORT_WET, drive="ac", sanding={"delay": 0.5})
+    base = simulate(SHORT_WET, drive="ac")
+    codes = list(CONDITIONS)
+    sanded = r["sanding"] > 0
+    assert sanded[r.window(3.0, 4.0)].any()
+    names = np.array(codes)[r["friction_code"]]
+    assert np.all(names[sanded & (r.t[:, None] > 1.0)] == "sanded-polach-wet")
+    assert not sanded[r.window(0.0, 1.0)].any()  # dry, no slip: no sand
+    late = r.window(3.0, 4.0)
+    assert r["tangential_force"][late].sum(axis=1).mean() > \
+        base["tangential_force"][late].sum(axis=1).mean()
+    assert r["wear_rate"][late].sum() > base["wear_rate"][late].sum()
+    with pytest.raises(TypeError, match="sanding"):
+        simulate(SHORT_WET, sanding="yes")

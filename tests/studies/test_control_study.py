@@ -37,11 +37,13 @@ def test_quick_report_runs_lie_on_the_contact_model_front(tmp_path):
     # every controller's wet point within 2 % of the set-point front (the distance column)
     table = text.split("distance below the front [kN] |")[1].split("\n\n")[0]
     rows = [line.split("|") for line in table.strip().splitlines()[1:]]
-    assert len(rows) == 8
+    assert len(rows) == 9
     for cells in rows:
         traction, distance = float(cells[2]), float(cells[6])
         if "weight transfer" in cells[1]:  # unequal requests: above the equal-request front
             assert distance < 0
+        elif "sanding" in cells[1]:  # another friction set under the sanded axles
+            continue
         else:
             assert abs(distance) < 0.02 * traction
 
