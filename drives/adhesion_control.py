@@ -194,17 +194,24 @@ def mamdani(error, rate, rules):
     """The Mamdani output in [-1, 1]: min implication, max aggregation, centroid on the
     discretised universe (triangles as for the inputs)."""
     ge, gr = triangle_grades(error), triangle_grades(rate)
+    # the firing rules (at most 2 x 2: each input lies in two sets at most)
+    weights = np.zeros(4)
+    centres = np.zeros(4)
+    n = 0
+    for i in range(5):
+        if ge[i] > 0.0:
+            for j in range(5):
+                if gr[j] > 0.0 and n < 4:
+                    weights[n] = min(ge[i], gr[j])
+                    centres[n] = -1.0 + 0.5 * rules[i, j]
+                    n += 1
     num = 0.0
     den = 0.0
     for k in range(FUZZY_POINTS):
         y = -1.0 + 2.0 * k / (FUZZY_POINTS - 1)
         mu = 0.0
-        for i in range(5):
-            for j in range(5):
-                w = min(ge[i], gr[j])
-                if w > 0.0:
-                    centre = -1.0 + 0.5 * rules[i, j]
-                    mu = max(mu, min(w, max(0.0, 1.0 - abs(y - centre) / 0.5)))
+        for r in range(n):
+            mu = max(mu, min(weights[r], max(0.0, 1.0 - abs(y - centres[r]) / 0.5)))
         num += mu * y
         den += mu
     return num / den if den > 0 else 0.0
@@ -538,12 +545,17 @@ class Sander:
                        for g in range(0, self.axles, self.params.axles_per_sander)]
         self.last_trigger = np.full(len(self.groups), -np.inf)  # time of the last trigger [s]
         self.first_trigger = np.full(len(self.groups), np.inf)  # start of the current sanding
+        self._off = np.zeros(self.axles, dtype=bool)
 
     def update(self, creeps, speed: float, t: float) -> np.ndarray:
         """Sanded axles (bool per axle) at time ``t`` [s] for the creeps [1] and the vehicle
         speed [m/s] measured then."""
         p = self.params
         creeps = np.abs(np.asarray(creeps, dtype=float))
+        # fast path: no trigger now and no sanding pending (the usual case)
+        if float(creeps.max()) <= p.trigger and t > float(self.last_trigger.max()) + \
+                p.hold_time + p.delay:
+            return self._off
         sanded = np.zeros(self.axles, dtype=bool)
         for k, group in enumerate(self.groups):
             if abs(speed) < p.max_speed and creeps[group].max() > p.trigger:

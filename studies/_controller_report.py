@@ -906,6 +906,20 @@ def _markdown(p, loops, creep, cuts, metrics, wet_rows, times, quick, elapsed, f
         "(the loop gain must not fall below that factor). A lower request (the loop gain is "
         "proportional to it) or a slower controller loses the wheel.",
         "",
+        "The set-point PI (`controller=\"pi\"`, `drives/adhesion_control.py`) closes the "
+        "same loop with C(z) = kp + ki dt/(z - 1) (its integrator updated after the output) "
+        "at every stable-side point, DC and AC:",
+        "",
+        "| drive | condition | creep [%] | gain margin [dB] (at Hz) | phase margin [deg] (at Hz) "
+        "| closed loop stable |",
+        "|---|---|---|---|---|---|",
+        *_pi_rows(creep),
+        "",
+        "The other laws are not linear in this sense: `readhesion` and `threshold` switch, "
+        "`fuzzy` is a nonlinear map (near zero error and rate an incremental PI), and the "
+        "observer-based trackers move their set point on a slower time scale (a dither period, "
+        "1 s) than this loop.",
+        "",
         "![creep-loop Bode](creep_loop_bode.png)",
         "",
         "![creep-loop steps](creep_loop_step.png)",
@@ -1013,6 +1027,22 @@ def _markdown(p, loops, creep, cuts, metrics, wet_rows, times, quick, elapsed, f
         "",
     ]
     return "\n".join(lines)
+
+
+def _pi_rows(creep: dict) -> list:
+    from drives.adhesion_control import PIControllerParameters
+    from studies.controller_design import set_point_pi_tf
+    tf = set_point_pi_tf(PIControllerParameters())
+    rows = []
+    for (drive, name, side), (pt, _) in creep.items():
+        if side != "stable":
+            continue
+        loop = creep_loop(make_rig(drive), pt, controller_tf=tf)
+        rows.append(f"| {drive.upper()} | {name} | {pt.creep * 100:.2f} | "
+                    f"{_db(loop.gain_margin)} ({_hz(loop.phase_crossover)}) | "
+                    f"{loop.phase_margin:.1f} ({_hz(loop.gain_crossover)}) | "
+                    f"{'yes' if loop.closed_loop_stable else 'NO'} |")
+    return rows
 
 
 def _recovery(m: dict) -> str:

@@ -323,15 +323,25 @@ def creep_controller_tf(params: CreepControllerParameters):
     return control.tf([kp + ki * dt, -kp], [1.0, -1.0], dt)
 
 
-def creep_loop(rig: Rig, point: OperatingPoint, speed: float = SPEED) -> LoopAnalysis:
+def set_point_pi_tf(params) -> control.TransferFunction:
+    """The set-point PI of ``drives.adhesion_control`` (``pi``): the command fraction
+    f = kp e + I with ``I += ki e dt`` after the output, so f(z)/e(z) = kp + ki dt/(z - 1)."""
+    kp, ki, dt = params.proportional_gain, params.integral_gain, params.sample_period
+    return control.tf([kp, ki * dt - kp], [1.0, -1.0], dt)
+
+
+def creep_loop(rig: Rig, point: OperatingPoint, speed: float = SPEED,
+               controller_tf=None) -> LoopAnalysis:
     """The sampled creep loop at ``point``: request x PI(z) x ZOH(plant), state space.
 
     Linear while a cut is pending (the controller engages above the threshold and restores at
-    a limited rate; the loop is the one its PI closes at that point).
+    a limited rate; the loop is the one its PI closes at that point). ``controller_tf``: another
+    controller's C(z) (e.g. ``set_point_pi_tf``); default the threshold law's.
     """
     plant = control.sample_system(creep_plant(rig, point, speed), rig.controller.sample_period,
                                   "zoh")
-    pi = control.ss(creep_controller_tf(rig.controller))
+    pi = control.ss(creep_controller_tf(rig.controller) if controller_tf is None
+                    else controller_tf)
     loop = rig.torque_request(speed) * pi * plant
     return analyse(f"{point.condition} {point.side} s={point.creep * 100:.2f}%", loop, plant)
 
