@@ -137,9 +137,36 @@ def _sanded(base: FrictionCondition, factor: float) -> FrictionCondition:
                             "FRICTION.md: no gain dry, about x 1.2 wet); k0 assumed dry")
 
 
+def _library() -> dict[str, FrictionCondition]:
+    """Rail conditions with no published Polach set, DERIVED by one documented rule from the
+    measured adhesion level (../shared/reference/FRICTION.md 1.2 and its table of stand-ins):
+    Polach's wet shape (kA 0.30, kS 0.10, A 0.40, B 0.20, the Open Rails map's clamp for any
+    mu0 <= 0.30) with mu0 the measured level; the wear coefficient the wet one (assumed: a
+    lubricated or contaminated contact). And the paper's wet set with kA and kS swapped, a
+    named hypothesis (the printed set breaks kS <= kA)."""
+    derived = lambda name, mu0, level: FrictionCondition(
+        name, 0.30, 0.10, mu0, 0.40, 0.20, _K0_WET,
+        f"derived: Polach wet shape at mu0 = {mu0} from the measured level {level} "
+        "(FRICTION.md 1.2); k0 assumed wet")
+    return {
+        "damp": derived("damp", 0.15, "<= 0.15 with dew on clean rail (Galas 2020)"),
+        "wet-contaminated": derived("wet-contaminated", 0.08,
+                                    "<= 0.05 for water + oxide paste (Galas 2020; "
+                                    "Buckley-Johnstone 2020), peak about 0.07"),
+        "leaves": derived("leaves", 0.05, "0.01-0.06 (Skipper 2020; Arias-Cuevas & Li 2011)"),
+        "oil": derived("oil", 0.06, "about 0.03-0.15 (rig 2025; Moore 'greasy' 0.15-0.18)"),
+        "tor-fm": derived("tor-fm", 0.25, "0.10-0.25 on a locomotive (Lundberg 2015)"),
+        "snow": derived("snow", 0.12, "0.10 (Moore via Open Rails)"),
+        "wet-swapped": FrictionCondition(
+            "wet-swapped", 0.75, 0.30, 0.30, 0.40, 0.09, _K0_WET,
+            "hypothesis: the paper's Table 3 wet set with kA and kS swapped (kS <= kA)"),
+    }
+
+
 CONDITIONS: dict[str, FrictionCondition] = _builtin_sets()
 CONDITIONS.update({f"sanded-{name}": _sanded(CONDITIONS[name], factor)
                    for name, factor in SANDING_FACTORS.items()})
+CONDITIONS.update(_library())
 
 
 def condition(name_or_condition) -> FrictionCondition:

@@ -50,15 +50,16 @@ def plot_peak_adhesion(condition_names, params: LocomotiveParameters, out: Path,
                         params.youngs_modulus, params.poisson_ratio)
     speeds_kmh = np.linspace(1, max_speed_kmh, 60)
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
-    for name in condition_names:
+    for k, name in enumerate(condition_names):
         peaks = np.array([peak_adhesion(v * KMH, name, patch) for v in speeds_kmh])
-        ax1.plot(speeds_kmh, peaks[:, 1], label=name)
-        ax2.plot(speeds_kmh, peaks[:, 0] * 100, label=name)
+        style = dict(color=f"C{k % 10}", ls=("-", "--", ":")[(k // 10) % 3])
+        ax1.plot(speeds_kmh, peaks[:, 1], label=name, **style)
+        ax2.plot(speeds_kmh, peaks[:, 0] * 100, label=name, **style)
     ax1.set_ylabel("peak adhesion coefficient [-]")
     ax2.set_ylabel("creep at the peak [%]")
     for ax in (ax1, ax2):
         ax.set_xlabel("speed [km/h]")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+    ax2.legend(fontsize=7, ncol=2)
     fig.tight_layout()
     return save_figure(fig, Path(out) / "peak_adhesion.png")
