@@ -76,7 +76,7 @@ def _simulate(args) -> int:
                       drive_params=_key_values(args.drive_param, "--drive-param"))
     summary = result.summary()
     if args.out is not None:
-        result.save(args.out)
+        result.save(args.out, format=args.format)
     if args.json:
         print(json.dumps(summary))
         return 0
@@ -178,6 +178,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="a drive parameter, e.g. excitation_time_constant=0.1 (repeatable)")
     sim.add_argument("--duration", type=float, help="simulate only the first S seconds")
     sim.add_argument("--out", type=Path, help="write series.npz, summary.json, phases.csv here")
+    sim.add_argument("--format", choices=("npz", "mat"), default="npz",
+                     help="series file: series.npz (numpy) or series.mat (MATLAB, scipy.io)")
     sim.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     sim.add_argument("--quiet", action="store_true", help="no progress bar")
     sim.set_defaults(func=_simulate)

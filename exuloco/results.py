@@ -154,8 +154,15 @@ class Results:
         return buffer.getvalue()
 
     # --- files ------------------------------------------------------------------------
-    def save(self, directory) -> Path:
-        """Write series.npz, summary.json and phases.csv into ``directory``, each atomically."""
+    def save(self, directory, format: str = "npz") -> Path:
+        """Write the series (``series.npz``, or ``series.mat`` for MATLAB with
+        ``format="mat"``), summary.json and phases.csv into ``directory``, each atomically.
+
+        The MAT file (scipy.io, MATLAB 5 format) holds every series under its name, ``t``,
+        and ``meta`` (the same JSON text as the npz's ``_meta``).
+        """
+        if format not in ("npz", "mat"):
+            raise ValueError(f"format = {format!r}; valid formats: 'npz', 'mat'")
         directory = Path(directory)
         summary = self.summary()
         csv_text = self.phase_csv()
@@ -163,10 +170,17 @@ class Results:
                 "drive": self.drive, "fidelity": self.fidelity, "wall_time": self.wall_time,
                 "slip_control": self.slip_control, "drive_params": dict(self.drive_params),
                 "controller": self.controller, "controller_params": dict(self.controller_params)}
-        with atomic_path(directory / "series.npz") as tmp:
-            with open(tmp, "wb") as handle:
-                np.savez_compressed(handle, t=self.t, _meta=np.array(json.dumps(meta)),
-                                    **self.series)
+        if format == "mat":
+            from scipy.io import savemat
+            with atomic_path(directory / "series.mat") as tmp:
+                with open(tmp, "wb") as handle:
+                    savemat(handle, {"t": self.t, "meta": json.dumps(meta), **self.series},
+                            do_compression=True, oned_as="column")
+        else:
+            with atomic_path(directory / "series.npz") as tmp:
+                with open(tmp, "wb") as handle:
+                    np.savez_compressed(handle, t=self.t, _meta=np.array(json.dumps(meta)),
+                                        **self.series)
         write_text(directory / "summary.json", json.dumps(summary, indent=2) + "\n")
         write_text(directory / "phases.csv", csv_text)
         return directory

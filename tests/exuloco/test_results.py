@@ -84,3 +84,21 @@ def test_failed_write_leaves_no_file(tmp_path, monkeypatch):
     with pytest.raises(ZeroDivisionError):
         r.save(tmp_path / "run")
     assert not (tmp_path / "run").exists() or not any((tmp_path / "run").iterdir())
+
+
+def test_mat_export_holds_every_series_and_the_meta(tmp_path):
+    """Results.save(format="mat"): a MATLAB file with each series under its name (shapes
+    kept, axles in columns), the time and the metadata; the summary and phases beside it."""
+    from scipy.io import loadmat
+    t, series = _synthetic(501)
+    r = Results(t, series, scenario("dry-wet"), drive="dc", params=P)
+    r.save(tmp_path, format="mat")
+    data = loadmat(tmp_path / "series.mat")
+    np.testing.assert_array_equal(data["t"].ravel(), t)
+    assert data["creep"].shape == (501, 6)
+    np.testing.assert_array_equal(data["wear_index"], r["wear_index"])
+    assert json.loads(str(data["meta"][0]))["drive"] == "dc"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["phases.csv", "series.mat",
+                                                          "summary.json"]
+    with pytest.raises(ValueError, match="format"):
+        r.save(tmp_path, format="xls")
