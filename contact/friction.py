@@ -169,6 +169,32 @@ CONDITIONS.update({f"sanded-{name}": _sanded(CONDITIONS[name], factor)
 CONDITIONS.update(_library())
 
 
+def blend(a, b, fraction: float) -> FrictionCondition:
+    """The condition ``fraction`` [0, 1] of the way from ``a`` to ``b``: each Polach parameter
+    interpolated linearly (a friction transition over a length of rail: the wheel meets the
+    new surface gradually). Named after the nearer of the two (so results code it as that
+    one, with its wear coefficient); at 0 and 1 it is ``a`` and ``b`` themselves.
+
+    Example
+    -------
+    >>> round(blend("dry", "polach-wet", 0.5).mu0, 3)
+    0.425
+    """
+    a, b = condition(a), condition(b)
+    x = min(max(float(fraction), 0.0), 1.0)
+    if x <= 0.0:
+        return a
+    if x >= 1.0:
+        return b
+    mix = lambda u, v: (1 - x) * u + x * v
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PolachRuleWarning)
+        return FrictionCondition((a if x < 0.5 else b).name, mix(a.kA, b.kA), mix(a.kS, b.kS),
+                                 mix(a.mu0, b.mu0), mix(a.A, b.A), mix(a.B, b.B),
+                                 (a if x < 0.5 else b).wear_coefficient,
+                                 f"transition {a.name} -> {b.name} at {x:.3f}")
+
+
 def condition(name_or_condition) -> FrictionCondition:
     """Look up a friction condition by name (a FrictionCondition passes through).
 

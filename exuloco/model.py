@@ -236,7 +236,9 @@ def _friction_provider(friction) -> Callable[[float, np.ndarray], tuple]:
             if len(raw) != N_AXLES:
                 raise ValueError(f"friction provider returned {len(raw)} conditions at t = {t} s;"
                                  f" expected {N_AXLES}")
-            hit = cache[raw] = tuple(_condition(c) for c in raw)
+            hit = tuple(_condition(c) for c in raw)
+            if all(isinstance(c, str) for c in raw):  # names only: a bounded set to cache
+                cache[raw] = hit
         return hit
     return provider
 

@@ -27,7 +27,7 @@ import difflib
 import math
 from dataclasses import dataclass, field
 
-from contact import CONDITIONS
+from contact import CONDITIONS, blend
 from drives.envelope import tractive_effort
 from exuloco._fields import lookup
 
@@ -94,10 +94,18 @@ class TimeSchedule:
 
 @dataclass(frozen=True)
 class RailPatch:
-    """Rail between track positions ``start`` and ``end`` [m] has ``condition``."""
+    """Rail between track positions ``start`` and ``end`` [m] has ``condition``.
+
+    ``transition`` [m] (default 0: an instant change): the rail changes over that length at
+    each edge, from the surrounding condition at ``start`` to the patch's at
+    ``start + transition``, and back from ``end`` to ``end + transition``
+    (``contact.blend``: the Polach parameters interpolated), so a wheel meets wet or drying
+    rail gradually; the contact patch's transit (2 a, about 16 mm) is the shortest physical one.
+    """
     start: float
     end: float
     condition: str
+    transition: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -120,6 +128,10 @@ class TrackSchedule:
             _check_finite(f"TrackSchedule.patches[{i}].start", patch.start)
             _check_finite(f"TrackSchedule.patches[{i}].end", patch.end)
             _check_condition(f"TrackSchedule.patches[{i}].condition", patch.condition)
+            _check_finite(f"TrackSchedule.patches[{i}].transition", patch.transition)
+            if not 0 <= patch.transition <= patch.end - patch.start:
+                raise ValueError(f"TrackSchedule.patches[{i}].transition = {patch.transition} m "
+                                 "is outside the allowed range [0, end - start]")
             if patch.end <= patch.start:
                 raise ValueError(f"TrackSchedule.patches[{i}]: end = {patch.end} m must be > "
                                  f"start = {patch.start} m")
@@ -130,10 +142,22 @@ class TrackSchedule:
             previous_end = patch.end
         object.__setattr__(self, "_starts", [p.start for p in self.patches])
 
-    def condition_at_position(self, x: float) -> str:
+    def condition_at_position(self, x: float):
+        """The condition name at track position ``x`` [m], or a ``contact.blend`` inside a
+        patch's transition."""
         i = bisect.bisect_right(self._starts, x) - 1
-        if i >= 0 and x < self.patches[i].end:
-            return self.patches[i].condition
+        if i < 0:
+            return self.initial
+        patch = self.patches[i]
+        length = patch.transition
+        if x < patch.end:
+            if length > 0 and x < patch.start + length:
+                return blend(self.initial, patch.condition, (x - patch.start) / length)
+            return patch.condition
+        if length > 0 and x < patch.end + length:
+            nxt = self.patches[i + 1].start if i + 1 < len(self.patches) else math.inf
+            if x < nxt:
+                return blend(patch.condition, self.initial, (x - patch.end) / length)
         return self.initial
 
     def conditions(self, t: float, positions) -> tuple[str, ...]:

@@ -42,3 +42,35 @@ def test_wet_swapped_is_the_printed_wet_set_with_ka_and_ks_exchanged():
     assert (swapped.kA, swapped.kS) == (printed.kS, printed.kA)
     assert (swapped.mu0, swapped.A, swapped.B) == (printed.mu0, printed.A, printed.B)
     assert len(CONDITIONS) >= 15
+
+
+@pytest.mark.parametrize("a, b", [("dry", "polach-wet"), ("polach-dry", "polach-wet"),
+                                  ("polach-wet", "leaves"), ("dry", "wet-swapped")])
+def test_a_transition_force_is_continuous_and_monotone_between_the_two(a, b):
+    """The blended condition's force runs from a's to b's continuously (small steps in the
+    fraction give small steps in force) and monotonically, at every creep, for sets that keep
+    Polach's rule kS <= kA (the paper's printed wet set does not: next test)."""
+    from contact import blend
+    import numpy as np
+    fractions = np.linspace(0.0, 1.0, 201)
+    for s in (0.002, 0.01, 0.04, 0.1):
+        f = np.array([polach_force(110e3, s, 12.5, blend(a, b, x), PATCH) for x in fractions])
+        assert f[0] == pytest.approx(polach_force(110e3, s, 12.5, a, PATCH))
+        assert f[-1] == pytest.approx(polach_force(110e3, s, 12.5, b, PATCH))
+        steps = np.diff(f)
+        assert np.all(steps <= 1e-9 * f.max()) or np.all(steps >= -1e-9 * f.max())
+        assert np.max(np.abs(steps)) < 0.05 * abs(f[0] - f[-1]) + 1e-9
+
+
+def test_a_parameter_blend_into_the_printed_wet_set_overshoots_and_stays_bounded():
+    """The printed wet set breaks kS <= kA: blending its parameters from dry is continuous but
+    not monotone (a mid-transition force up to about 13 % above both ends at 1 % creep): a
+    known limit of blending the parameters rather than the forces (docs/STUDY.md)."""
+    from contact import blend
+    import numpy as np
+    f = np.array([polach_force(110e3, 0.01, 12.5, blend("dry", "wet", x), PATCH)
+                  for x in np.linspace(0, 1, 201)])
+    ends = max(f[0], f[-1])
+    assert f.max() > ends
+    assert f.max() < 1.15 * ends
+    assert np.max(np.abs(np.diff(f))) < 0.01 * ends

@@ -55,3 +55,20 @@ def test_round_trip_through_plain_dicts_and_pickle():
 def test_bad_scenarios_are_refused_with_the_field_named(make, message):
     with pytest.raises(ValueError, match=message):
         make()
+
+
+def test_track_transition_blends_over_its_length_and_round_trips():
+    from contact import blend, condition
+    from exuloco.scenario import RailPatch, Scenario, TrackSchedule
+    sched = TrackSchedule("dry", (RailPatch(100.0, 200.0, "polach-wet", 2.0),))
+    assert sched.condition_at_position(99.9) == "dry"
+    mid = sched.condition_at_position(101.0)
+    assert mid.mu0 == pytest.approx(blend("dry", "polach-wet", 0.5).mu0)
+    assert sched.condition_at_position(150.0) == "polach-wet"
+    assert sched.condition_at_position(201.5).mu0 == pytest.approx(
+        0.25 * condition("polach-wet").mu0 + 0.75 * condition("dry").mu0)
+    assert sched.condition_at_position(202.0) == "dry"
+    sc = Scenario("t", friction=sched)
+    assert Scenario.from_dict(sc.to_dict()) == sc
+    with pytest.raises(ValueError, match=r"transition = 200.0 m is outside the allowed range"):
+        TrackSchedule("dry", (RailPatch(100.0, 200.0, "polach-wet", 200.0),))
