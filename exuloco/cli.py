@@ -97,6 +97,21 @@ def _simulate(args) -> int:
     return 0
 
 
+def _params(args) -> int:
+    from exuloco.parameters import PARAMETER_SETS, parameter_set
+    if args.show is None:
+        print("parameter sets: " + ", ".join(PARAMETER_SETS) + " (or a locomotive .toml file)")
+        return 0
+    p = parameter_set(args.show)
+    print(f"parameter set {p.name!r}")
+    print(f"{'field':>28s} {'value':>14s} {'unit':>10s}  source")
+    for row in p.describe():
+        if row["name"] == "name":
+            continue
+        print(f"{row['name']:>28s} {row['value']:>14.6g} {row['unit']:>10s}  {row['source']}")
+    return 0
+
+
 def _study(args) -> int:
     if args.study == "wear":
         from studies.wear_study import write_report
@@ -183,6 +198,11 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     sim.add_argument("--quiet", action="store_true", help="no progress bar")
     sim.set_defaults(func=_simulate)
+
+    par = sub.add_parser("params", help="list the parameter sets, or show one with units "
+                         "and sources")
+    par.add_argument("--show", metavar="NAME|FILE", help="a set name or a locomotive .toml file")
+    par.set_defaults(func=_params)
 
     study = sub.add_parser("study", help="run a study and write its Markdown report")
     study.add_argument("study", choices=("wear", "controllers", "sensitivity", "control",

@@ -191,9 +191,10 @@ class LocomotiveParameters:
         sources, ``SET_SOURCES``, replace the defaults' for the fields it changed)."""
         rows = describe_fields(self)
         own = SET_SOURCES.get(self.name, {})
+        known = PARAMETER_SETS.get(self.name)
         for row in rows:
-            if row["name"] in own and row["value"] == getattr(PARAMETER_SETS[self.name],
-                                                                row["name"]):
+            if row["name"] in own and known is not None and \
+                    row["value"] == getattr(known, row["name"]):
                 row["source"] = own[row["name"]]
         return rows
 
@@ -225,5 +226,85 @@ SET_SOURCES: dict[str, dict[str, str]] = {
 
 
 def parameter_set(name: str) -> LocomotiveParameters:
-    """A named parameter set; an unknown name lists the known ones."""
+    """A named parameter set, or a locomotive file (a name ending in ``.toml``,
+    ``load_parameters``); an unknown name lists the known ones."""
+    if str(name).endswith(".toml"):
+        return load_parameters(name)
     return lookup(PARAMETER_SETS, name, "parameter set", "known sets")
+
+
+# --- locomotive files -------------------------------------------------------------------------
+def load_parameters(path) -> LocomotiveParameters:
+    """A parameter set from a TOML file (read with the standard library's ``tomllib``)::
+
+        [locomotive]
+        name = "gt46ace-heavy"      # the set's name (default: the file's stem)
+        base = "gt46ace"            # the set it starts from (default "gt46ace")
+        total_mass = 140e3          # any LocomotiveParameters field, SI units
+
+        [sources]                   # optional: where each changed value comes from
+        total_mass = "weighbridge ticket, 2026"
+
+    Every value is validated with the field's own range; an error names the file, the key and
+    the allowed range, before anything runs. The set becomes known by its name in this
+    process (``parameter_set``), its sources beside it (``describe``).
+
+    Example
+    -------
+    >>> import tempfile, pathlib
+    >>> f = pathlib.Path(tempfile.mkdtemp()) / "heavy.toml"
+    >>> _ = f.write_text('[locomotive]\\ntotal_mass = 140e3\\n')
+    >>> load_parameters(f).total_mass, load_parameters(f).name
+    (140000.0, 'heavy')
+    """
+    import tomllib
+    from pathlib import Path
+
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise ValueError(f"locomotive file {path}: not found") from None
+    except tomllib.TOMLDecodeError as err:
+        raise ValueError(f"locomotive file {path}: not valid TOML: {err}") from None
+    unknown = sorted(set(data) - {"locomotive", "sources"})
+    if unknown or "locomotive" not in data:
+        raise ValueError(f"locomotive file {path}: needs a [locomotive] table (and optionally "
+                         f"[sources]); found {sorted(data)}")
+    table = dict(data["locomotive"])
+    name = table.pop("name", path.stem)
+    base = table.pop("base", "gt46ace")
+    fields = {f.name for f in dataclasses.fields(LocomotiveParameters)} - {"name"}
+    for key in table:
+        if key not in fields:
+            raise ValueError(f"locomotive file {path}: unknown key [locomotive].{key}; valid: "
+                             + ", ".join(sorted(fields)))
+    sources = dict(data.get("sources", {}))
+    for key in sources:
+        if key not in table:
+            raise ValueError(f"locomotive file {path}: [sources].{key} has no value in "
+                             "[locomotive]")
+    try:
+        params = lookup(PARAMETER_SETS, base, "parameter set", "known sets").replace(
+            name=str(name), **table)
+    except (KeyError, ValueError, TypeError) as err:
+        raise ValueError(f"locomotive file {path}: {str(err).strip(chr(39))}") from None
+    PARAMETER_SETS[params.name] = params
+    SET_SOURCES[params.name] = {**SET_SOURCES.get(base, {}),
+                                **{k: f"file {path.name}: {v}" for k, v in sources.items()},
+                                **{k: f"file {path.name}" for k in table if k not in sources}}
+    return params
+
+
+def save_parameters(params: LocomotiveParameters, path, base: str = "gt46ace") -> None:
+    """Write ``params`` as a locomotive file: the fields that differ from ``base``, with
+    their sources (the inverse of ``load_parameters``; written atomically)."""
+    from exuloco.io import write_text
+    ref = parameter_set(base)
+    own = {r["name"]: r["source"] for r in params.describe()}
+    lines = ["[locomotive]", f'name = "{params.name}"', f'base = "{base}"']
+    changed = [f.name for f in dataclasses.fields(params)
+               if f.name != "name" and getattr(params, f.name) != getattr(ref, f.name)]
+    lines += [f"{k} = {getattr(params, k)!r}" for k in changed]
+    lines += ["", "[sources]"] + [f"{k} = {own[k]!r}".replace("'", '"') for k in changed]
+    write_text(path, "\n".join(lines) + "\n")

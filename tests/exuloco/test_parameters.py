@@ -60,3 +60,33 @@ def test_named_sets():
     assert parameter_set("gt46ace") == LocomotiveParameters()
     with pytest.raises(KeyError, match="known sets: gt46ace"):
         parameter_set("gt46")
+
+
+def test_locomotive_file_round_trips_and_refuses_bad_keys(tmp_path):
+    """A TOML locomotive file: load (fields over a base set, sources kept), save the changed
+    fields, load again to the same set; unknown keys and out-of-range values are named."""
+    import pytest
+
+    from exuloco.parameters import load_parameters, parameter_set, save_parameters
+    f = tmp_path / "heavy.toml"
+    f.write_text('[locomotive]\nname = "heavy"\ntotal_mass = 140e3\nwheel_radius = 0.5\n\n'
+                 '[sources]\ntotal_mass = "weighbridge 2026"\n')
+    p = load_parameters(f)
+    assert (p.name, p.total_mass, p.wheel_radius) == ("heavy", 140e3, 0.5)
+    assert parameter_set(str(f)) == p and parameter_set("heavy") == p
+    rows = {r["name"]: r["source"] for r in p.describe()}
+    assert rows["total_mass"] == "file heavy.toml: weighbridge 2026"
+    assert rows["wheel_radius"] == "file heavy.toml"
+    out = tmp_path / "again.toml"
+    save_parameters(p, out)
+    assert load_parameters(out).replace(name="heavy") == p
+    (tmp_path / "bad.toml").write_text("[locomotive]\ntotal_mas = 1.0\n")
+    with pytest.raises(ValueError, match=r"bad.toml: unknown key \[locomotive\].total_mas"):
+        load_parameters(tmp_path / "bad.toml")
+    (tmp_path / "neg.toml").write_text("[locomotive]\ntotal_mass = -1\n")
+    with pytest.raises(ValueError, match=r"neg.toml: LocomotiveParameters.total_mass = -1 kg is "
+                                         r"outside the allowed range"):
+        load_parameters(tmp_path / "neg.toml")
+    (tmp_path / "broken.toml").write_text("[locomotive\n")
+    with pytest.raises(ValueError, match="not valid TOML"):
+        load_parameters(tmp_path / "broken.toml")
