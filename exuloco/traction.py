@@ -167,6 +167,7 @@ class TractionChain:
         self.slip_control = slip_control if slip_control is not None else \
             ("axle" if self.circuit.slip_actuator == "axle" else self.circuit.slip_actuator)
         self._per_axle = all(len(g) == 1 for g in self.groups)
+        self._group_index = [np.array(g) for g in self.groups]  # built once, used every step
         self.weight_transfer = bool(weight_transfer)
         #: automatic sanding (``drives.adhesion_control.Sander``) or None; sanded axles
         self.sander = make_sander(sanding, self.axles)
@@ -232,8 +233,7 @@ class TractionChain:
             self.command = self.request * self.load_shares * (1.0 - self.cut)
         else:  # one actuator per group: the group's worst cut for all its axles
             command = np.empty(self.axles)
-            for group in self.groups:
-                g = list(group)
+            for g in self._group_index:
                 command[g] = self.request * self.load_shares[g] * (1.0 - float(self.cut[g].max()))
             self.command = command
 

@@ -139,34 +139,27 @@ def claims(runs: dict, wet_dry: str, dry_wet: str) -> list[dict]:
                 "ours": f"wet steady traction per axle: DC {traction['dc']:.1f} kN, AC "
                         f"{traction['ac']:.1f} kN (AC/DC = {ratio:.3f}); paper DC 48.5, AC 57.4",
                 "agree": bool(1.1 <= ratio <= 1.2)})
+    wet = lambda v: runs[(dry_wet, v)].phase_statistics()["wet steady"][
+        "tangential_force_mean"].mean() / 1e3
+    pairs = []  # (claim, AC label, AC kN, DC label, DC kN), in the report's order
     if (dry_wet, "dc-series") in runs:
-        series = runs[(dry_wet, "dc-series")].phase_statistics()
-        t_series = series["wet steady"]["tangential_force_mean"].mean() / 1e3
-        r_series = traction["ac"] / t_series
-        out.append({"claim": "AC gives 10-20 % more traction than DC, DC as six series motors "
-                             "on one main alternator (dc-series)",
-                    "ours": f"wet steady traction per axle: DC series {t_series:.1f} kN, AC "
-                            f"{traction['ac']:.1f} kN (AC/DC = {r_series:.3f})",
-                    "agree": bool(1.1 <= r_series <= 1.2)})
-    if (dry_wet, "dc-series") in runs and (dry_wet, "ac-bogie") in runs:
-        bogie = runs[(dry_wet, "ac-bogie")].phase_statistics()
-        t_bogie = bogie["wet steady"]["tangential_force_mean"].mean() / 1e3
-        r_bogie = t_bogie / t_series
-        out.append({"claim": "AC gives 10-20 % more traction than DC, as locomotives are built: "
-                             "an inverter per bogie (ac-bogie) against series motors on one "
-                             "alternator (dc-series)",
-                    "ours": f"wet steady traction per axle: AC per bogie {t_bogie:.1f} kN, DC "
-                            f"series {t_series:.1f} kN (AC/DC = {r_bogie:.3f})",
-                    "agree": bool(1.1 <= r_bogie <= 1.2)})
+        t_series = wet("dc-series")
+        pairs.append(("DC as six series motors on one main alternator (dc-series)", "AC",
+                      traction["ac"], "DC series", t_series))
+        if (dry_wet, "ac-bogie") in runs:
+            pairs.append(("as locomotives are built: an inverter per bogie (ac-bogie) against "
+                          "series motors on one alternator (dc-series)", "AC per bogie",
+                          wet("ac-bogie"), "DC series", t_series))
     if (dry_wet, "dc-common") in runs:
-        common = runs[(dry_wet, "dc-common")].phase_statistics()
-        t_common = common["wet steady"]["tangential_force_mean"].mean() / 1e3
-        r_common = traction["ac"] / t_common
-        out.append({"claim": "AC gives 10-20 % more traction than DC, DC with one main generator "
-                             "(common slip control)",
-                    "ours": f"wet steady traction per axle: DC common {t_common:.1f} kN, AC "
-                            f"{traction['ac']:.1f} kN (AC/DC = {r_common:.3f})",
-                    "agree": bool(1.1 <= r_common <= 1.2)})
+        pairs.append(("DC with one main generator (common slip control)", "AC", traction["ac"],
+                      "DC common", wet("dc-common")))
+    for claim, ac_label, t_ac, dc_label, t_dc in pairs:
+        first, second = ((ac_label, t_ac), (dc_label, t_dc)) if ac_label != "AC" else \
+            ((dc_label, t_dc), (ac_label, t_ac))
+        out.append({"claim": f"AC gives 10-20 % more traction than DC, {claim}",
+                    "ours": f"wet steady traction per axle: {first[0]} {first[1]:.1f} kN, "
+                            f"{second[0]} {second[1]:.1f} kN (AC/DC = {t_ac / t_dc:.3f})",
+                    "agree": bool(1.1 <= t_ac / t_dc <= 1.2)})
     for d in DRIVES:
         r = runs[(wet_dry, d)]
         index = r["wear_index"].mean(axis=1) / N_PER_MM2  # axle mean, per contact

@@ -26,11 +26,13 @@ def axle_force(creep: float, condition: str = "polach-wet") -> float:
 
 
 def wheel_sample(creep: float, torque: float, condition: str = "polach-wet",
-                 substeps: int = 4) -> float:
+                 substeps: int = 4, force=None) -> float:
     """The creep after one controller sample with the wheel torque held (train speed held):
-    J d omega/dt = T - R F(s), s = (omega R - V)/V, RK4."""
+    J d omega/dt = T - R F(s), s = (omega R - V)/V, RK4; ``force(s)`` [N] defaults to the
+    Polach axle force on ``condition``."""
+    force = force or (lambda s: axle_force(s, condition))
     h = DT / substeps
-    f = lambda s: (torque - R * axle_force(s, condition)) * R / (J * V)
+    f = lambda s: (torque - R * force(s)) * R / (J * V)
     for _ in range(substeps):
         k1 = f(creep)
         k2 = f(creep + 0.5 * h * k1)
@@ -143,15 +145,7 @@ def table_force(s: float) -> float:
 
 
 def table_wheel(creep: float, torque: float, substeps: int = 4) -> float:
-    h = DT / substeps
-    f = lambda s: (torque - R * table_force(s)) * R / (J * V)
-    for _ in range(substeps):
-        k1 = f(creep)
-        k2 = f(creep + 0.5 * h * k1)
-        k3 = f(creep + 0.5 * h * k2)
-        k4 = f(creep + h * k3)
-        creep += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    return creep
+    return wheel_sample(creep, torque, substeps=substeps, force=table_force)
 
 
 def run_tracking(law, request, seconds, creep=0.005, torque_of_time=None):

@@ -32,9 +32,9 @@ def momentum(r):
     return body + bogies + p.load_mass * r["train_speed"]
 
 
-def test_momentum_balance(wet_dc):
-    """Impulse of (sum of tangential forces - load force) equals the change of momentum."""
-    r = wet_dc
+def assert_momentum_balance(r):
+    """Impulse of (sum of tangential forces - load force) equals the change of momentum, to
+    1 % of the gross impulse, dry (0.6-1 s) and wet (1.2-3.8 s)."""
     force = r["tangential_force"].sum(axis=1) - PRESET_LOAD_FORCE
     for t0, t1 in ((0.6, 1.0), (1.2, 3.8)):
         m = r.window(t0, t1)
@@ -43,6 +43,11 @@ def test_momentum_balance(wet_dc):
         change = P[-1] - P[0]
         scale = np.trapezoid(np.abs(r["tangential_force"].sum(axis=1)[m]), r.t[m])
         assert abs(impulse - change) < 0.01 * scale, (t0, impulse, change)
+
+
+def test_momentum_balance(wet_dc):
+    """Impulse of (sum of tangential forces - load force) equals the change of momentum."""
+    assert_momentum_balance(wet_dc)
 
 
 def test_creep_controller_holds_threshold(wet_dc):
@@ -243,13 +248,7 @@ def test_series_circuit_run_records_its_circuit_and_balances_momentum(wet_series
     # every axle's command is the same (one actuator)
     np.testing.assert_allclose(r["torque_command"], r["torque_command"][:, :1].repeat(6, 1),
                                rtol=1e-12)
-    force = r["tangential_force"].sum(axis=1) - PRESET_LOAD_FORCE
-    for t0, t1 in ((0.6, 1.0), (1.2, 3.8)):
-        w = r.window(t0, t1)
-        impulse = np.trapezoid(force[w], r.t[w])
-        P = momentum(r)[w]
-        scale = np.trapezoid(np.abs(r["tangential_force"].sum(axis=1)[w]), r.t[w])
-        assert abs(impulse - (P[-1] - P[0])) < 0.01 * scale
+    assert_momentum_balance(r)
     summary = r.summary()
     assert summary["drive"] == "dc-series"
     for row in summary["phases"].values():
@@ -289,13 +288,7 @@ def test_bogie_inverter_run_shares_creep_within_a_bogie_and_balances_momentum():
     creep = r["creep"][late].mean(axis=0)
     assert np.ptp(creep[:3]) < 0.25 * creep[:3].mean()
     assert creep.max() < 0.04  # no axle reaches the threshold: the bogie shares it
-    force = r["tangential_force"].sum(axis=1) - PRESET_LOAD_FORCE
-    for t0, t1 in ((0.6, 1.0), (1.2, 3.8)):
-        w = r.window(t0, t1)
-        impulse = np.trapezoid(force[w], r.t[w])
-        P = momentum(r)[w]
-        scale = np.trapezoid(np.abs(r["tangential_force"].sum(axis=1)[w]), r.t[w])
-        assert abs(impulse - (P[-1] - P[0])) < 0.01 * scale
+    assert_momentum_balance(r)
     assert len(r.summary()["phases"]["wet"]["motor_current_A_mean"]) == 6
 
 
