@@ -167,6 +167,38 @@ CONDITIONS: dict[str, FrictionCondition] = _builtin_sets()
 CONDITIONS.update({f"sanded-{name}": _sanded(CONDITIONS[name], factor)
                    for name, factor in SANDING_FACTORS.items()})
 CONDITIONS.update(_library())
+#: the library's own names (a user condition may not take one of them)
+LIBRARY_NAMES: frozenset[str] = frozenset(CONDITIONS)
+
+
+def register(cond: FrictionCondition) -> FrictionCondition:
+    """Add a user-defined condition to ``CONDITIONS`` (a scenario file's ``[conditions]``).
+
+    Its name must not be a library name; registering the same name again is accepted only
+    with identical parameters (a scenario read twice, or in a Dask worker), otherwise
+    ``ValueError`` names the clash. A set with kS > kA is accepted with the
+    ``PolachRuleWarning`` its construction raised. Returns the registered condition.
+
+    Example
+    -------
+    >>> from contact.friction import FrictionCondition, register, condition
+    >>> _ = register(FrictionCondition("my-rail", 0.5, 0.2, 0.2, 0.4, 0.3, source="my tests"))
+    >>> condition("my-rail").mu0
+    0.2
+    """
+    if not isinstance(cond, FrictionCondition):
+        raise TypeError(f"register takes a FrictionCondition, got {cond!r}")
+    if not cond.name or not isinstance(cond.name, str):
+        raise ValueError(f"FrictionCondition.name must be a non-empty string, got {cond.name!r}")
+    if cond.name in LIBRARY_NAMES or cond.name.startswith("sanded-"):
+        raise ValueError(f"condition name {cond.name!r} is taken by the library (or its sanded-* "
+                         "variants): choose another name")
+    known = CONDITIONS.get(cond.name)
+    if known is not None and known != cond:
+        raise ValueError(f"condition {cond.name!r} is already defined with other parameters "
+                         f"({known}); use another name")
+    CONDITIONS[cond.name] = cond
+    return cond
 
 
 def blend(a, b, fraction: float) -> FrictionCondition:

@@ -3,8 +3,11 @@ from __future__ import annotations
 
 import contextlib
 import os
-import tempfile
+import secrets
 from pathlib import Path
+
+#: the infix of temporary names (``.NAME.XXXXXXXX.part.SUFFIX``)
+PART = ".part"
 
 
 @contextlib.contextmanager
@@ -13,9 +16,15 @@ def atomic_path(path):
     it is removed, so a reader never sees a partial file."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part" + path.suffix,
-                               dir=path.parent)
-    os.close(fd)
+    # created like open(path, "w") would (mode 0o666 less the umask; mkstemp's is 0o600),
+    # under a unique hidden name (PART marks it: a reader skips, a cleanup removes it)
+    while True:
+        tmp = path.parent / f".{path.name}.{secrets.token_hex(4)}{PART}{path.suffix}"
+        try:
+            os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+            break
+        except FileExistsError:  # pragma: no cover - a 32-bit name clash
+            continue
     try:
         yield Path(tmp)
         os.replace(tmp, path)
@@ -38,3 +47,14 @@ def save_figure(fig, path, dpi: int = 120) -> Path:
         fig.savefig(tmp, dpi=dpi, format="png")
     plt.close(fig)
     return Path(path)
+
+
+def remove_partial(folder) -> list[Path]:
+    """Remove the temporary files a killed writer left in ``folder`` (``.NAME.*.part*``);
+    return them. Only for a folder no other process is writing into."""
+    folder = Path(folder)
+    stale = [p for p in folder.glob(f".*{PART}*") if p.is_file()] if folder.is_dir() else []
+    for p in stale:
+        with contextlib.suppress(FileNotFoundError):
+            p.unlink()
+    return stale

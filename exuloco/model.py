@@ -129,6 +129,9 @@ _OVT = exu.OutputVariableType
 
 N_AXLES = 6
 N_LOCO_DOF = 21
+#: the speed floor of the creep definition [m/s] (``build_locomotive(min_speed=)``): below
+#: it the creep law is in slip-velocity form, s = w / 0.1 m/s (docs/CONTACT.md "Standstill")
+DEFAULT_MIN_SPEED = 0.5
 
 #: Exudyn ODE2 index of each named coordinate (see the module docstring)
 DOF_LABELS: tuple[str, ...] = (
@@ -293,12 +296,17 @@ class LocomotiveModel:
     min_speed: float
     load_force: float
     creep_stiffness_ref: tuple[float, float]  # (wheel load Q_ref [N], G a b c11 at Q_ref [N])
+    resistance: object = None        # exuloco.scenario.TrainResistance or None
+    grade: object = None             # exuloco.schedules.GradeProfile or None
+    train_length: float = 760.0      # [m]
+    stop_speed: float | None = None  # [m/s]
     _keep: list = field(default_factory=list, repr=False)
     _prestep: Callable | None = field(default=None, repr=False)
     _friction: Callable | None = field(default=None, repr=False)
     _torque_const: np.ndarray | None = field(default=None, repr=False)
     _torque_func: Callable | None = field(default=None, repr=False)
     _state_c: tuple = field(init=False, repr=False)  # constants of the state formula
+    _static: bool = field(default=False, repr=False)  # torque held (the start is being solved)
 
     def __post_init__(self) -> None:
         p, lay = self.params, self.layout
@@ -354,6 +362,17 @@ def _add_variable_load(mbs, marker, value, keep):
     return mbs.AddLoad(LoadCoordinate(markerNumber=marker, load=0.0, loadUserFunction=uf))
 
 
+def _resistance_uf(resistance):
+    """Davis a sat(v / v_s) + b v + c v |v| on the train coordinate (Exudyn applies -f)."""
+    a, b, c = float(resistance.a), float(resistance.b), float(resistance.c)
+    inv = 1.0 / float(resistance.standstill_speed)
+
+    def resistance_uf(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
+        return (a * esym.min(esym.max(velocity * inv, -1.0), 1.0) + b * velocity
+                + c * velocity * esym.abs(velocity))
+    return resistance_uf
+
+
 def creep_stiffness(wheel_load, Q_ref: float, C_ref: float):
     """Kalker's G a b c11 [N] at ``wheel_load`` [N] from its value ``C_ref`` at ``Q_ref``:
     a, b ~ Q^(1/3) and a/b (so c11) fixed give Q^(2/3). Floats, arrays or Exudyn symbolic."""
@@ -397,8 +416,10 @@ def default_settings(step: float = 1e-3, end_time: float = 1.0):
 def build_locomotive(params: LocomotiveParameters | None = None, friction="dry", torque=0.0,
                      initial_speed: float = 12.5, *, load_force: float | None = None,
                      load_mass: float | None = None, coupler_stiffness: float = 1e9,
-                     coupler_damping_ratio: float = 0.2, min_speed: float = 0.1,
-                     equilibrium: bool = True) -> LocomotiveModel:
+                     coupler_damping_ratio: float = 0.2, min_speed: float = DEFAULT_MIN_SPEED,
+                     equilibrium: bool = True, resistance=None, grade=None,
+                     train_length: float = 760.0, stop_speed: float | None = None,
+                     start_creep=None) -> LocomotiveModel:
     """Build the locomotive + train in Exudyn, started in quasi-static equilibrium.
 
     Parameters
@@ -414,9 +435,21 @@ def build_locomotive(params: LocomotiveParameters | None = None, friction="dry",
     load_force : train resistance [N] acting backwards on the load mass (default
         ``params.load_force``); load_mass : [kg] (default ``params.load_mass``)
     coupler_stiffness : [N/m]; coupler_damping_ratio : of the locomotive on the coupler [1]
-    min_speed : floor of the vehicle speed in the creep definition [m/s]
+    min_speed : floor of the vehicle speed in the creep definition [m/s]: below it the creep
+        law is in slip-velocity form, s = w / min_speed (the documented low-speed
+        regularisation, docs/CONTACT.md "Standstill")
     equilibrium : start in the quasi-static state of the initial torque (else at the unstrained
         reference with zero creep)
+    resistance : Davis train resistance (``exuloco.scenario.TrainResistance``: a + b v + c v^2,
+        regularised at standstill) on the load mass, or None
+    grade : ``exuloco.schedules.GradeProfile`` or None: the locomotive's weight component at its
+        centre's gradient on the body, the load's at the mean gradient over ``train_length``
+        [m] behind the coupler on the load mass
+    stop_speed : end the run after the step in which the car body reaches it [m/s] (None: run
+        to the end time)
+    start_creep : None, or a creep [1] (one or six): the initial torque of each axle is capped
+        at what holds it at that creep at its start normal force (``initial["torque"]``), so a
+        request beyond adhesion starts limited instead of being refused
     """
     p = params if params is not None else LocomotiveParameters()
     if not (math.isfinite(initial_speed) and initial_speed >= 0):
@@ -431,6 +464,9 @@ def build_locomotive(params: LocomotiveParameters | None = None, friction="dry",
         raise ValueError(f"coupler_stiffness must be > 0 N/m, got {coupler_stiffness!r}")
     if not min_speed > 0:
         raise ValueError(f"min_speed must be > 0 m/s, got {min_speed!r}")
+    if stop_speed is not None and not (math.isfinite(stop_speed) and stop_speed > initial_speed):
+        raise ValueError(f"stop_speed = {stop_speed!r} m/s must be finite and > initial_speed "
+                         f"= {initial_speed!r} m/s")
     friction_of = _friction_provider(friction)
     torque_const, torque_func = _torque_hook(torque)
 
@@ -566,6 +602,19 @@ def build_locomotive(params: LocomotiveParameters | None = None, friction="dry",
         damping=[coupler_damping, 0, 0]))
     markers["train"] = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nodes["train"], coordinate=0))
     loads["load_force"] = mbs.AddLoad(LoadCoordinate(markerNumber=markers["train"], load=-F_load))
+    if resistance is not None:  # Davis, on the train's speed, in the implicit system
+        uf = CreateSymbolicUserFunction(mbs, _resistance_uf(resistance), "springForceUserFunction",
+                                        itemTypeName="ObjectConnectorCoordinateSpringDamper")
+        keep.append(uf)
+        objects["resistance"] = mbs.AddObject(ObjectConnectorCoordinateSpringDamper(
+            markerNumbers=[m_ground, markers["train"]], stiffness=0.0, damping=0.0,
+            springForceUserFunction=uf))
+    if grade:  # weight components along the track, set once per step (they change slowly)
+        variables["grade"] = [esym.Real(f"exuloco{mid}_grade{k}", 0.0) for k in range(2)]
+        markers["body_x"] = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nodes["body"],
+                                                               coordinate=0))
+        loads["grade"] = [_add_variable_load(mbs, mk, v, keep) for mk, v in
+                          zip((markers["body_x"], markers["train"]), variables["grade"])]
 
     model = LocomotiveModel(
         params=p, layout=lay, SC=SC, mbs=mbs, settings=default_settings(), dof_labels=DOF_LABELS,
@@ -573,6 +622,8 @@ def build_locomotive(params: LocomotiveParameters | None = None, friction="dry",
         initial={"contact_preload": pre["contact"]}, choices=_CHOICES,
         coupler_stiffness=coupler_stiffness, coupler_damping=coupler_damping,
         min_speed=min_speed, load_force=F_load, creep_stiffness_ref=(Q_ref, C_ref), _keep=keep,
+        resistance=resistance, grade=grade if grade else None, train_length=float(train_length),
+        stop_speed=stop_speed,
         _friction=friction_of, _torque_const=torque_const, _torque_func=torque_func)
     model.initial["load_mass"] = m_load
     mbs.Assemble()
@@ -581,7 +632,7 @@ def build_locomotive(params: LocomotiveParameters | None = None, friction="dry",
     assert mbs.GetNodeODE2Index(nodes["train"]) == TRAIN_X
 
     _install_prestep(model)
-    _set_initial_state(model, initial_speed, equilibrium)
+    _set_initial_state(model, initial_speed, equilibrium, start_creep)
     return model
 
 
@@ -619,6 +670,9 @@ def _install_prestep(model: LocomotiveModel) -> None:
     last = {"friction": None, "torque": None}
     rng = range(N_AXLES)
     model._record = None  # type: ignore[attr-defined]
+    stop_speed = model.stop_speed if model.stop_speed is not None else math.inf
+    grade_forces = _grade_forces(model) if model.grade is not None else None
+    grade_vars = var.get("grade")
 
     def apply_friction(conds):
         if conds is last["friction"]:
@@ -652,15 +706,19 @@ def _install_prestep(model: LocomotiveModel) -> None:
             x1, x2 = q[3], q[6]
             apply_friction(friction_of(t, [axle_x[0] + x1, axle_x[1] + x1, axle_x[2] + x1,
                                            axle_x[3] + x2, axle_x[4] + x2, axle_x[5] + x2]))
-        if torque_func is not None:
+        if torque_func is not None and not model._static:
             tq = np.asarray(torque_func(t, model.state_from_coordinates(t, q, v)), float)
             if tq.shape != (N_AXLES,) or not math.isfinite(float(tq.sum())):
                 raise ModelDivergence(f"torque hook returned {tq!r} at t = {t:.6g} s")
             apply_torque(tq)
+        if grade_forces is not None:
+            f_loco, f_train = grade_forces(q[0])
+            grade_vars[0].SetValue(f_loco)
+            grade_vars[1].SetValue(f_train)
         rec = model._record
         if rec is not None:
             rec.append((t, q, v, last["torque"]))
-        return True
+        return speed < stop_speed  # False ends the run after this step
 
     model._prestep = prestep
     model._apply_torque = apply_torque  # type: ignore[attr-defined]
@@ -669,6 +727,26 @@ def _install_prestep(model: LocomotiveModel) -> None:
     apply_friction(friction_of(0.0, np.asarray(axle_x)))
     if model._torque_const is not None:
         apply_torque(model._torque_const)
+
+
+def _grade_forces(model: LocomotiveModel) -> Callable[[float], tuple[float, float]]:
+    """body x displacement [m] -> (force on the locomotive, on the load) [N] from the grade:
+    -m g sin(theta), the locomotive at its centre's gradient, the load at the mean gradient
+    over the train length behind the coupler. Track positions count from axle 1 at t = 0."""
+    p, lay, profile = model.params, model.layout, model.grade
+    g, m_loco, m_load = p.gravity, p.total_mass, model.initial["load_mass"]
+    centre = -lay.axle_x[0]                      # body CG, track coordinate at t = 0
+    coupler = lay.coupler_x_local - lay.axle_x[0]
+    length = model.train_length
+
+    def sine(i):
+        return i / math.sqrt(1.0 + i * i)
+
+    def forces(body_x):
+        x_c = coupler + body_x
+        return (-m_loco * g * sine(profile.at(centre + body_x)),
+                -m_load * g * sine(profile.mean(x_c - length, x_c)))
+    return forces
 
 
 # --------------------------------------------------------------------------------------------
@@ -698,6 +776,15 @@ def solve_creep(cond: FrictionCondition, axle_load: float, force: float, speed: 
             return sgn * brentq(f, lo, grid[j], xtol=1e-15, rtol=1e-14)
     raise ValueError(f"axle tangential force {force:.4g} N exceeds the adhesion peak of "
                      f"condition {cond.name!r} at axle load {axle_load:.4g} N")
+
+
+def _guess_creep(cond, axle_load, force, speed, C) -> float:
+    """``solve_creep`` at the static load as a first guess; a force beyond the static load's
+    peak (an axle the load transfer loads) starts from the peak's creep instead."""
+    try:
+        return solve_creep(cond, axle_load, force, speed, C)
+    except ValueError:
+        return math.copysign(_rising_side_creep(cond, axle_load, speed, C, 1.0), force)
 
 
 class _Residual:
@@ -745,7 +832,8 @@ def _mass_matrix(model) -> np.ndarray:
     return M
 
 
-def _set_initial_state(model: LocomotiveModel, V0: float, equilibrium: bool) -> None:
+def _set_initial_state(model: LocomotiveModel, V0: float, equilibrium: bool,
+                       start_creep=None) -> None:
     p, mbs = model.params, model.mbs
     sd = mbs.systemData
     n = model.n_coordinates
@@ -768,14 +856,99 @@ def _set_initial_state(model: LocomotiveModel, V0: float, equilibrium: bool) -> 
     if torque0 is None:
         state = model.state_from_coordinates(0.0, q, v)
         torque0 = np.asarray(model._torque_func(0.0, state), float)
-        model._apply_torque(torque0)
-    _push_variables(model, 0.0, q, v)
-    if equilibrium and (np.any(torque0 != 0) or model.load_force != 0):
-        q, v, info = _quasi_static(model, V0, torque0, q, v)
-        store(q, v)
+    torque0 = np.asarray(torque0, float).copy()
+    requested = torque0.copy()
+    model._apply_torque(torque0)
+    model._static = True  # the hook is not asked again while the start is solved
+    try:
         _push_variables(model, 0.0, q, v)
+        loaded = model.load_force != 0 or model.resistance is not None or model.grade is not None
+        if equilibrium and (np.any(torque0 != 0) or loaded):
+            if start_creep is not None:
+                torque0 = _start_torque(model, V0, torque0, start_creep, q, v)
+                model._apply_torque(torque0)
+            q, v, info = _quasi_static(model, V0, torque0, q, v)
+            store(q, v)
+            _push_variables(model, 0.0, q, v)
+    finally:
+        model._static = False
+    info["requested_torque"] = requested
     model.initial.update(q=q.copy(), v=v.copy(), torque=np.asarray(torque0, float).copy(),
                          speed=V0, **info)
+
+
+def _external_resistance(model, V0: float) -> float:
+    """The train's resistance [N] at the start speed: the load force, the Davis resistance
+    (moving: its static part at standstill, as the train breaks away) and the grade."""
+    total = model.load_force
+    if model.resistance is not None:
+        r = model.resistance
+        total += r.a + r.b * V0 + r.c * V0 * V0
+    if model.grade is not None:
+        total -= sum(_grade_forces(model)(0.0))
+    return total
+
+
+def _rising_side_creep(cond, axle_load, Vc, C, fraction=0.95) -> float:
+    """The creep [1] on the rising side of the axle's adhesion curve where the force first
+    reaches ``fraction`` of its peak (the start must stay on the rising side)."""
+    grid = np.geomspace(1e-5, 1.0, 400)
+    force = _axle_force(cond, axle_load, grid, Vc, C)
+    k = int(np.argmax(force))
+    j = int(np.argmax(force[:k + 1] >= fraction * force[k]))
+    return float(grid[j])
+
+
+def _start_torque(model, V0, torque, start_creep, q, v) -> np.ndarray:
+    """Each axle's torque capped at what holds it at ``start_creep`` (or at 95 % of its peak,
+    if that comes first) at its normal force in the quasi-static start.
+
+    The normal forces depend on the capped traction (load transfer): they are taken as linear
+    in the total traction from two light quasi-static solves (10 and 20 % of the request),
+    the caps found by fixed point on that line, then checked with the full solve."""
+    p = model.params
+    R, J = p.wheel_radius, p.wheelset_spin_inertia
+    limit = np.broadcast_to(np.asarray(start_creep, float), (N_AXLES,))
+    if not np.all(np.isfinite(limit)) or np.any(limit <= 0):
+        raise ValueError(f"start_creep must be > 0, got {start_creep!r}")
+    conds = model._friction(0.0, np.asarray(model.layout.axle_x))
+    Q_ref, C_ref = model.creep_stiffness_ref
+    Vc = max(V0, model.min_speed)
+    m_all = p.total_mass + model.initial["load_mass"]
+    probes = []
+    for share in (0.1, 0.2):
+        model._apply_torque(share * torque)
+        qq, vv, _info = _quasi_static(model, V0, share * torque, q, v)
+        probes.append((share * np.sum(torque) / R,
+                       model.state_from_coordinates(0.0, qq, vv).normal_force))
+    (F1, N1), (F2, N2) = probes
+    slope = (N2 - N1) / (F2 - F1) if F2 != F1 else np.zeros(N_AXLES)
+
+    def hold(N):
+        out = np.empty(N_AXLES)
+        for i in range(N_AXLES):
+            C = creep_stiffness(max(N[i], 1.0) / 2, Q_ref, C_ref)
+            s = min(limit[i], _rising_side_creep(conds[i], N[i], Vc, C))
+            out[i] = _axle_force(conds[i], N[i], s, Vc, C)
+        return out
+
+    capped = torque.copy()
+    for _ in range(50):
+        N = np.maximum(N1 + slope * (np.sum(capped) / R - F1), 1.0)
+        a = max((np.sum(capped) / R - _external_resistance(model, V0))
+                / (m_all + N_AXLES * J / R ** 2), 0.0)
+        new = np.minimum(torque, hold(N) * R + J * a / R)
+        if np.allclose(new, capped, rtol=1e-9, atol=1e-6):
+            break
+        capped = 0.5 * (capped + new)  # damped: the load transfer feeds back
+    for _ in range(5):  # the line is an approximation: back off until the full solve holds
+        try:
+            model._apply_torque(capped)
+            _quasi_static(model, V0, capped, q, v)
+            return capped
+        except ValueError:
+            capped = np.where(capped < torque, 0.97 * capped, capped)
+    return capped
 
 
 def _quasi_static(model, V0, torque, q, v, tol=1e-9, max_iter=30):
@@ -795,25 +968,28 @@ def _quasi_static(model, V0, torque, q, v, tol=1e-9, max_iter=30):
     m_all = p.total_mass + model.initial["load_mass"]
     Q_ref, C_ref = model.creep_stiffness_ref
     Vc = max(V0, model.min_speed)
+    # below min_speed the law is in slip-velocity form: a steady start keeps w, not the creep
+    creep_rate = 1.0 if V0 >= model.min_speed else 0.0
+    resist = _external_resistance(model, V0)
 
     # first guess from the longitudinal balance and the static axle load
-    a = (np.sum(torque) / R - model.load_force) / (m_all + N_AXLES * J / R ** 2)
+    a = (np.sum(torque) / R - resist) / (m_all + N_AXLES * J / R ** 2)
     N = np.full(N_AXLES, model.initial["contact_preload"])
     s0 = np.zeros(N_AXLES)
     for _ in range(3):
-        F = (torque - J * a * (1 + s0) / R) / R
-        s = np.array([solve_creep(conds[i], N[i], F[i], Vc, creep_stiffness(N[i] / 2, Q_ref, C_ref))
+        F = (torque - J * a * (1 + creep_rate * s0) / R) / R
+        s = np.array([_guess_creep(conds[i], N[i], F[i], Vc, creep_stiffness(N[i] / 2, Q_ref, C_ref))
                       for i in range(N_AXLES)])
-        a = (np.sum(torque) / R - model.load_force) / (m_all + np.sum(J * (1 + s)) / R ** 2)
+        a = (np.sum(torque) / R - resist) / (m_all + np.sum(J * (1 + creep_rate * s)) / R ** 2)
         s0 = s
     v = v.copy()
-    v[spin] = -V0 * (1 + s) / R
+    v[spin] = -(V0 + s * Vc) / R
 
     def accel(a, s):
         qdd = np.zeros(n)
         for i in X_COORDS:
             qdd[i] = a
-        qdd[spin] = -a * (1 + s) / R
+        qdd[spin] = -a * (1 + creep_rate * s) / R
         return qdd
 
     def unpack(z):
@@ -879,14 +1055,18 @@ def _quasi_static(model, V0, torque, q, v, tol=1e-9, max_iter=30):
                            f" (start {r_norm0:.3g} N)")
     qq, vv, aa = unpack(z)
     creep = (-vv[spin] * R - V0) / max(V0, model.min_speed)
-    # the Newton solve may land on the falling side of an adhesion curve or beyond: a start
-    # that needs more than the first guess's creep (on the rising side) plus a margin is refused
+    # the Newton solve may land on the falling side of an adhesion curve: a start that needs
+    # more creep than the peak of its axle's curve (at the solved normal force) is refused
+    normal = model.state_from_coordinates(0.0, qq, vv).normal_force
     for i in range(N_AXLES):
-        if not abs(creep[i]) <= max(2 * abs(s[i]), 0.05):
+        C = creep_stiffness(max(normal[i], 1.0) / 2, Q_ref, C_ref)
+        peak = _rising_side_creep(conds[i], max(normal[i], 1.0), Vc, C, 1.0)
+        if not abs(creep[i]) <= 1.02 * peak:
             raise ValueError(
                 f"quasi-static start: axle {i + 1} would need creep {creep[i]:.4g} at "
-                f"{V0:.4g} m/s on {conds[i].name!r} rail (the rising side gives {s[i]:.4g}): "
-                "the initial torque is at or beyond the adhesion limit; lower the torque or notch")
+                f"{V0:.4g} m/s on {conds[i].name!r} rail, beyond its adhesion peak at creep "
+                f"{peak:.4g}: the initial torque is at or beyond the adhesion limit; lower the "
+                "torque or notch")
     return qq, vv, {"acceleration": float(aa), "creep": creep,
                     "residual": float(np.linalg.norm(r))}
 

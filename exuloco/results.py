@@ -8,7 +8,8 @@ T-gamma wear function). Per-axle values are for the axle (two wheels): force and
 summed over the two wheels, index and creep per wheel.
 
 Files: ``save(dir)`` writes ``series.npz``, ``summary.json`` and ``phases.csv``, each to a
-temporary name first, so a reader never sees a partial file.
+temporary name first, renamed when all three are written (summary.json last), so a reader
+never sees a partial file and a failed save leaves an earlier one as it was.
 
 Example
 -------
@@ -22,7 +23,9 @@ Example
 """
 from __future__ import annotations
 
+import contextlib
 import csv
+import dataclasses
 import difflib
 import io
 import json
@@ -33,12 +36,18 @@ import numpy as np
 
 from contact import CONDITIONS, hertz_patch
 from contact.wear import N_PER_MM2, paper_wear_rate, t_gamma_wear_rate, wear_index, wear_regime
-from exuloco.io import atomic_path, write_text
+from exuloco.io import atomic_path
 from exuloco.parameters import LocomotiveParameters
 from exuloco.scenario import Scenario
 
 AXLES = 6
-CONDITION_NAMES = tuple(CONDITIONS)  # codes stored in the "friction_code" series
+CONDITION_NAMES = tuple(CONDITIONS)  # the library's codes of the "friction_code" series
+
+
+def condition_names() -> tuple[str, ...]:
+    """The codes of the ``friction_code`` series: the library's, then the user conditions in
+    the order registered (``contact.register``); saved with each result as ``friction_names``."""
+    return tuple(CONDITIONS)
 
 
 @dataclass
@@ -82,7 +91,11 @@ class Results:
         """Mean and standard deviation per axle of creep, traction, wear index and wear rate,
         and the wear mass per axle, in each phase of the scenario (the Table 4 analog). SI."""
         table = {}
+        end = float(self.t[-1])
         for phase in self.scenario.phases:
+            if phase.t_start >= end:  # a run ended early (stop_speed): later phases are empty
+                continue
+            phase = dataclasses.replace(phase, t_end=min(phase.t_end, end))
             mask = self.window(phase.t_start, phase.t_end)
             if mask.sum() < 2:
                 raise ValueError(f"phase {phase.name!r} holds fewer than two samples")
@@ -169,20 +182,24 @@ class Results:
         meta = {"scenario": self.scenario.to_dict(), "params": self.params.to_dict(),
                 "drive": self.drive, "fidelity": self.fidelity, "wall_time": self.wall_time,
                 "slip_control": self.slip_control, "drive_params": dict(self.drive_params),
-                "controller": self.controller, "controller_params": dict(self.controller_params)}
-        if format == "mat":
-            from scipy.io import savemat
-            with atomic_path(directory / "series.mat") as tmp:
-                with open(tmp, "wb") as handle:
+                "controller": self.controller, "controller_params": dict(self.controller_params),
+                "friction_names": list(condition_names())}
+        # all three to temporary names first, renamed only when all are written (summary.json
+        # last): a failure or an interrupt while writing replaces none of an earlier save's
+        with contextlib.ExitStack() as files:
+            summary_tmp = files.enter_context(atomic_path(directory / "summary.json"))
+            csv_tmp = files.enter_context(atomic_path(directory / "phases.csv"))
+            series_tmp = files.enter_context(atomic_path(directory / f"series.{format}"))
+            with open(series_tmp, "wb") as handle:
+                if format == "mat":
+                    from scipy.io import savemat
                     savemat(handle, {"t": self.t, "meta": json.dumps(meta), **self.series},
                             do_compression=True, oned_as="column")
-        else:
-            with atomic_path(directory / "series.npz") as tmp:
-                with open(tmp, "wb") as handle:
+                else:
                     np.savez_compressed(handle, t=self.t, _meta=np.array(json.dumps(meta)),
                                         **self.series)
-        write_text(directory / "summary.json", json.dumps(summary, indent=2) + "\n")
-        write_text(directory / "phases.csv", csv_text)
+            csv_tmp.write_text(csv_text, encoding="utf-8")
+            summary_tmp.write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
         return directory
 
     @classmethod
@@ -191,7 +208,14 @@ class Results:
             meta = json.loads(str(data["_meta"]))
             series = {k: data[k] for k in data.files if k not in ("t", "_meta")}
             t = data["t"]
-        return cls(t, series, Scenario.from_dict(meta["scenario"]), meta["drive"],
+        scenario = Scenario.from_dict(meta["scenario"])  # registers its user conditions
+        saved = meta.get("friction_names")
+        if saved is not None and tuple(saved) != condition_names() and "friction_code" in series:
+            # codes of another process's table: re-coded by name into this one's
+            now = {name: code for code, name in enumerate(condition_names())}
+            table = np.array([now.get(name, -1) for name in saved], dtype=np.int16)
+            series["friction_code"] = table[np.asarray(series["friction_code"], int)]
+        return cls(t, series, scenario, meta["drive"],
                    meta["fidelity"], LocomotiveParameters(**meta["params"]), meta["wall_time"],
                    meta.get("slip_control", "axle"), meta.get("drive_params", {}),
                    meta.get("controller", "threshold"), meta.get("controller_params", {}))
@@ -228,8 +252,10 @@ def add_wear(series: dict[str, np.ndarray], params: LocomotiveParameters) -> dic
     out["wear_regime"] = wear_regime(index)
     codes = np.asarray(series["friction_code"], dtype=int)
     rate = np.zeros_like(index)
-    for code, name in enumerate(CONDITION_NAMES):
+    for code, name in enumerate(condition_names()):
         on = codes == code
+        if not np.any(on):
+            continue
         rate[on] = 2 * paper_wear_rate(index[on], name)  # two contacts per axle
     out["wear_rate"] = rate
     speed = np.asarray(series["vehicle_speed"], dtype=float)[:, None]

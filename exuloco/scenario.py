@@ -1,14 +1,14 @@
-"""Scenarios: initial speed, duration, notch, train load and the friction schedule, as plain data.
+"""Scenarios: initial speed, duration, notch schedule, train load, grade and the friction
+schedule, as plain data.
 
-A friction schedule says which friction condition each wheelset sees:
-- ``TimeSchedule``: all wheels change at once at given times (the paper's experiments);
-- ``TrackSchedule``: rail patches between track positions; each wheelset meets a patch when
-  it gets there (axles are 1.3 m and 13.7 m apart, so the change sweeps along the train).
-
-Both answer ``conditions(t, positions)`` with one condition name per wheelset, the friction
-provider the locomotive model calls once per step. Everything is validated when made, before
-any simulation: unordered or overlapping changes, unknown conditions and non-positive
-durations raise ``ValueError`` naming the field.
+A ``Scenario`` is one experiment: where the train starts (``initial_speed``, 0 = standstill),
+how long it runs (``duration``; ``stop_speed`` ends it earlier when the train gets there),
+the driver's throttle (``notch`` and ``notch_changes``; the traction chain ramps the
+effort between notches), the train (``load_mass``, a constant ``load_force`` and/or a Davis
+``resistance``; the ``grade`` along the track with the train's ``train_length``), the rail
+(a friction schedule, ``exuloco.schedules``, and user ``conditions``) and the statistics
+windows (``phases``). Scenario files (TOML) are read and written by
+``exuloco.scenario_files``.
 
 Example
 -------
@@ -21,147 +21,20 @@ Example
 """
 from __future__ import annotations
 
-import bisect
 import dataclasses
-import difflib
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
-from contact import CONDITIONS, blend
-from drives.envelope import tractive_effort
+from contact import FrictionCondition, register
+from drives.envelope import EnvelopeParameters, tractive_effort
 from exuloco._fields import lookup
+from exuloco.schedules import (FrictionChange, GradeChange, GradeProfile, RailPatch,  # noqa: F401
+                               TimeSchedule, TrackSchedule, _as, check_condition as _check_condition,
+                               check_finite as _check_finite, schedule_from_dict)
 
 KMH = 1 / 3.6  # m/s per km/h
-
-
-def _check_condition(where: str, name: str) -> None:
-    if name not in CONDITIONS:
-        close = difflib.get_close_matches(str(name), CONDITIONS, n=2)
-        raise ValueError(f"{where}: unknown friction condition {name!r}; known: "
-                         f"{', '.join(CONDITIONS)}" + (f" (did you mean {', '.join(close)}?)"
-                                                       if close else ""))
-
-
-def _check_finite(where: str, value, positive=False) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ValueError(f"{where} must be a finite number, got {value!r}")
-    if positive and value <= 0:
-        raise ValueError(f"{where} must be > 0, got {value!r}")
-
-
-@dataclass(frozen=True)
-class FrictionChange:
-    """From ``time`` [s] on, every wheel sees ``condition``."""
-    time: float
-    condition: str
-
-
-@dataclass(frozen=True)
-class TimeSchedule:
-    """Friction by time, the same for all wheels: ``initial`` until the first change."""
-    initial: str = "dry"
-    changes: tuple[FrictionChange, ...] = ()
-    kind: str = field(default="time", init=False)
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "changes", tuple(
-            c if isinstance(c, FrictionChange) else FrictionChange(**c) for c in self.changes))
-        _check_condition("TimeSchedule.initial", self.initial)
-        previous = -math.inf
-        for i, change in enumerate(self.changes):
-            _check_finite(f"TimeSchedule.changes[{i}].time", change.time)
-            _check_condition(f"TimeSchedule.changes[{i}].condition", change.condition)
-            if change.time < 0:
-                raise ValueError(f"TimeSchedule.changes[{i}].time = {change.time} s must be >= 0")
-            if change.time <= previous:
-                raise ValueError(f"TimeSchedule.changes[{i}].time = {change.time} s is not after "
-                                 f"the previous change at {previous} s: changes must be in "
-                                 "strictly increasing time order")
-            previous = change.time
-        object.__setattr__(self, "_times", [c.time for c in self.changes])
-
-    def condition_at(self, t: float) -> str:
-        i = bisect.bisect_right(self._times, t)
-        return self.initial if i == 0 else self.changes[i - 1].condition
-
-    def conditions(self, t: float, positions) -> tuple[str, ...]:
-        name = self.condition_at(t)
-        return tuple(name for _ in positions)
-
-    def last_event(self) -> float:
-        return self._times[-1] if self._times else 0.0
-
-
-@dataclass(frozen=True)
-class RailPatch:
-    """Rail between track positions ``start`` and ``end`` [m] has ``condition``.
-
-    ``transition`` [m] (default 0: an instant change): the rail changes over that length at
-    each edge, from the surrounding condition at ``start`` to the patch's at
-    ``start + transition``, and back from ``end`` to ``end + transition``
-    (``contact.blend``: the Polach parameters interpolated), so a wheel meets wet or drying
-    rail gradually; the contact patch's transit (2 a, about 16 mm) is the shortest physical one.
-    """
-    start: float
-    end: float
-    condition: str
-    transition: float = 0.0
-
-
-@dataclass(frozen=True)
-class TrackSchedule:
-    """Friction by track position: ``initial`` everywhere except on the patches.
-
-    Track position is measured along the track in the direction of travel; the leading axle
-    (axle 1) stands at 0 m at t = 0.
-    """
-    initial: str = "dry"
-    patches: tuple[RailPatch, ...] = ()
-    kind: str = field(default="track", init=False)
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "patches", tuple(
-            p if isinstance(p, RailPatch) else RailPatch(**p) for p in self.patches))
-        _check_condition("TrackSchedule.initial", self.initial)
-        previous_end = -math.inf
-        for i, patch in enumerate(self.patches):
-            _check_finite(f"TrackSchedule.patches[{i}].start", patch.start)
-            _check_finite(f"TrackSchedule.patches[{i}].end", patch.end)
-            _check_condition(f"TrackSchedule.patches[{i}].condition", patch.condition)
-            _check_finite(f"TrackSchedule.patches[{i}].transition", patch.transition)
-            if not 0 <= patch.transition <= patch.end - patch.start:
-                raise ValueError(f"TrackSchedule.patches[{i}].transition = {patch.transition} m "
-                                 "is outside the allowed range [0, end - start]")
-            if patch.end <= patch.start:
-                raise ValueError(f"TrackSchedule.patches[{i}]: end = {patch.end} m must be > "
-                                 f"start = {patch.start} m")
-            if patch.start < previous_end:
-                raise ValueError(f"TrackSchedule.patches[{i}] starts at {patch.start} m, before the "
-                                 f"previous patch ends at {previous_end} m: patches must be "
-                                 "ordered and must not overlap")
-            previous_end = patch.end
-        object.__setattr__(self, "_starts", [p.start for p in self.patches])
-
-    def condition_at_position(self, x: float):
-        """The condition name at track position ``x`` [m], or a ``contact.blend`` inside a
-        patch's transition."""
-        i = bisect.bisect_right(self._starts, x) - 1
-        if i < 0:
-            return self.initial
-        patch = self.patches[i]
-        length = patch.transition
-        if x < patch.end:
-            if length > 0 and x < patch.start + length:
-                return blend(self.initial, patch.condition, (x - patch.start) / length)
-            return patch.condition
-        if length > 0 and x < patch.end + length:
-            nxt = self.patches[i + 1].start if i + 1 < len(self.patches) else math.inf
-            if x < nxt:
-                return blend(patch.condition, self.initial, (x - patch.end) / length)
-        return self.initial
-
-    def conditions(self, t: float, positions) -> tuple[str, ...]:
-        return tuple(self.condition_at_position(x) for x in positions)
+#: the fastest start or stop speed accepted [m/s]: the envelope's top speed and its fade
+MAX_SPEED = EnvelopeParameters().max_speed + EnvelopeParameters().fade_speed
 
 
 @dataclass(frozen=True)
@@ -173,11 +46,87 @@ class Phase:
 
 
 @dataclass(frozen=True)
-class Scenario:
-    """One experiment. SI units: initial_speed [m/s], duration [s], forces [N], masses [kg].
+class NotchChange:
+    """From ``time`` [s] on, the driver's throttle is at ``notch`` (0-8); the effort follows at
+    the tractive-effort ramp rate (``drives.TRACTIVE_EFFORT_RATE``)."""
+    time: float
+    notch: int
 
-    ``load_force`` / ``load_mass`` of None take the parameter set's values.
-    ``settling_time`` [s] is excluded from every statistic (the paper's first ~5 s).
+
+@dataclass(frozen=True)
+class TrainResistance:
+    """Davis train resistance R = a + b v + c v^2 [N], v the train speed [m/s], acting
+    against the motion (and, at standstill, up to ``a`` against whatever pushes the train:
+    regularised over ``standstill_speed``, so a train at rest without traction stays at
+    rest on level track).
+
+    a [N], b [N s/m], c [N s^2/m^2]; ``source`` says where they come from. ``freight`` builds
+    them from the modified Davis equation for freight cars.
+    """
+    a: float
+    b: float = 0.0
+    c: float = 0.0
+    source: str = "user-defined"
+    standstill_speed: float = 0.01
+
+    def __post_init__(self) -> None:
+        for name, high in (("a", 1e7), ("b", 1e6), ("c", 1e5)):
+            value = getattr(self, name)
+            _check_finite(f"TrainResistance.{name}", value)
+            if not 0 <= value <= high:
+                raise ValueError(f"TrainResistance.{name} = {value!r} is outside the allowed "
+                                 f"range [0, {high:g}]")
+        _check_finite("TrainResistance.standstill_speed", self.standstill_speed)
+        if not 1e-4 <= self.standstill_speed <= 0.5:
+            raise ValueError(f"TrainResistance.standstill_speed = {self.standstill_speed!r} m/s "
+                             "is outside the allowed range [0.0001, 0.5]")
+
+    def force(self, speed: float) -> float:
+        """R(v) [N] with the sign of the motion (regularised at standstill)."""
+        v = float(speed)
+        sign = max(-1.0, min(1.0, v / self.standstill_speed))
+        return self.a * sign + self.b * v + self.c * v * abs(v)
+
+    @classmethod
+    def freight(cls, train_mass: float, car_mass: float) -> "TrainResistance":
+        """The modified Davis equation for freight cars (AAR RP-548) in metric form, as given by
+        Szanto, "Rolling resistance revisited", CORE 2016 (eq. 3):
+        R' = 6.5 + 320 / m_car + 0.046 v + 0.096 v^2 / m_car [N/t], m_car the car mass [t], v
+        [km/h]; converted here to SI for a train of ``train_mass`` [kg] of cars of
+        ``car_mass`` [kg]. Szanto notes the formula is conservative (some operators apply 0.7).
+
+        Example
+        -------
+        >>> r = TrainResistance.freight(4.5e6, 90e3)
+        >>> round(r.a), round(r.b, 1), round(r.c, 2)
+        (45250, 745.2, 62.21)
+        """
+        _check_finite("train_mass", train_mass, positive=True)
+        _check_finite("car_mass", car_mass, positive=True)
+        tonnes, car_t = train_mass / 1e3, car_mass / 1e3
+        return cls(tonnes * (6.5 + 320.0 / car_t), tonnes * 0.046 * 3.6,
+                   tonnes * 0.096 / car_t * 3.6 ** 2,
+                   f"modified Davis (AAR RP-548, metric form of Szanto CORE 2016 eq. 3) for "
+                   f"{tonnes:g} t of {car_t:g} t cars")
+
+
+def _int_notch(where: str, value) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= 8:
+        raise ValueError(f"{where} = {value!r} must be an integer in [0, 8]")
+    return value
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One experiment. SI units: speeds [m/s], times [s], forces [N], masses [kg], lengths [m].
+
+    ``load_force`` / ``load_mass`` of None take the parameter set's values (``load_force``:
+    0 when a Davis ``resistance`` is given). ``settling_time`` [s] is excluded from every
+    statistic (the paper's first ~5 s). ``stop_speed`` [m/s] ends the run when the vehicle
+    speed reaches it (None: run the whole ``duration``). ``grade`` is a tuple of
+    ``GradeChange``; the locomotive feels the gradient at its own position, the trailing load
+    the mean gradient over ``train_length`` behind it. ``conditions`` are user-defined
+    friction conditions (``contact.FrictionCondition``), registered under their names.
     """
     name: str
     initial_speed: float = 45 * KMH
@@ -188,18 +137,73 @@ class Scenario:
     load_mass: float | None = None
     settling_time: float = 5.0
     phases: tuple[Phase, ...] = ()
+    notch_changes: tuple[NotchChange, ...] = ()
+    resistance: TrainResistance | None = None
+    grade: tuple[GradeChange, ...] = ()
+    train_length: float = 760.0
+    stop_speed: float | None = None
+    conditions: tuple[FrictionCondition, ...] = ()
+    description: str = ""
 
     def __post_init__(self) -> None:
-        _check_finite("Scenario.initial_speed", self.initial_speed, positive=True)
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"Scenario.name must be a non-empty string, got {self.name!r}")
+        conds = []
+        for i, c in enumerate(self.conditions):
+            c = c if isinstance(c, FrictionCondition) else _as(FrictionCondition, c,
+                                                                 f"Scenario.conditions[{i}]")
+            if math.isnan(c.wear_coefficient):
+                raise ValueError(f"Scenario.conditions[{i}] ({c.name!r}): wear_coefficient is "
+                                 "required [kg/(s Pa)], >= 0 (the paper's k0: dry 5.5e-10, wet "
+                                 "1.6e-10)")
+            try:
+                conds.append(register(c))
+            except ValueError as err:
+                raise ValueError(f"Scenario.conditions[{i}]: {err}") from None
+        object.__setattr__(self, "conditions", tuple(conds))
+        _check_finite("Scenario.initial_speed", self.initial_speed)
+        if not 0 <= self.initial_speed <= MAX_SPEED:
+            raise ValueError(f"Scenario.initial_speed = {self.initial_speed!r} m/s is outside "
+                             f"the allowed range [0, {MAX_SPEED:.4g}] (0 = standstill)")
         _check_finite("Scenario.duration", self.duration, positive=True)
-        if isinstance(self.notch, bool) or not isinstance(self.notch, int) or not 0 <= self.notch <= 8:
-            raise ValueError(f"Scenario.notch = {self.notch!r} must be an integer in [0, 8]")
+        _int_notch("Scenario.notch", self.notch)
+        changes = tuple(_as(NotchChange, c, f"Scenario.notch_changes[{i}]")
+                        for i, c in enumerate(self.notch_changes))
+        previous = -math.inf
+        for i, c in enumerate(changes):
+            _check_finite(f"Scenario.notch_changes[{i}].time", c.time)
+            _int_notch(f"Scenario.notch_changes[{i}].notch", c.notch)
+            if not previous < c.time < self.duration or c.time < 0:
+                raise ValueError(f"Scenario.notch_changes[{i}].time = {c.time} s must be in "
+                                 f"[0, duration = {self.duration} s) and after the previous "
+                                 "change")
+            previous = c.time
+        object.__setattr__(self, "notch_changes", changes)
         for name in ("load_force", "load_mass"):
             value = getattr(self, name)
             if value is not None:
                 _check_finite(f"Scenario.{name}", value)
                 if value < 0:
                     raise ValueError(f"Scenario.{name} = {value} must be >= 0")
+        if self.load_mass is not None and self.load_mass == 0:
+            raise ValueError("Scenario.load_mass = 0 must be > 0 kg (a train of its own mass)")
+        if isinstance(self.resistance, dict):
+            object.__setattr__(self, "resistance",
+                               _as(TrainResistance, self.resistance, "Scenario.resistance"))
+        if self.resistance is not None and not isinstance(self.resistance, TrainResistance):
+            raise ValueError(f"Scenario.resistance must be a TrainResistance or None, got "
+                             f"{self.resistance!r}")
+        object.__setattr__(self, "grade", GradeProfile(tuple(self.grade)).changes)
+        _check_finite("Scenario.train_length", self.train_length)
+        if not 1.0 <= self.train_length <= 5000.0:
+            raise ValueError(f"Scenario.train_length = {self.train_length!r} m is outside the "
+                             "allowed range [1, 5000]")
+        if self.stop_speed is not None:
+            _check_finite("Scenario.stop_speed", self.stop_speed)
+            if not self.initial_speed < self.stop_speed <= MAX_SPEED:
+                raise ValueError(f"Scenario.stop_speed = {self.stop_speed!r} m/s is outside the "
+                                 f"allowed range (initial_speed = {self.initial_speed:.4g}, "
+                                 f"{MAX_SPEED:.4g}]")
         _check_finite("Scenario.settling_time", self.settling_time)
         if not 0 <= self.settling_time < self.duration:
             raise ValueError(f"Scenario.settling_time = {self.settling_time} s must be in "
@@ -209,10 +213,10 @@ class Scenario:
         if not isinstance(self.friction, (TimeSchedule, TrackSchedule)):
             raise ValueError(f"Scenario.friction must be a TimeSchedule or TrackSchedule, got "
                              f"{type(self.friction).__name__}")
-        if isinstance(self.friction, TimeSchedule) and self.friction.last_event() >= self.duration:
+        if self.friction.last_event() >= self.duration:
             raise ValueError(f"Scenario.friction: a change at {self.friction.last_event()} s lies "
                              f"beyond the duration of {self.duration} s")
-        phases = tuple(p if isinstance(p, Phase) else Phase(**p) for p in self.phases)
+        phases = tuple(_as(Phase, p, f"Scenario.phases[{i}]") for i, p in enumerate(self.phases))
         object.__setattr__(self, "phases", phases)
         for i, phase in enumerate(phases):
             if not (self.settling_time <= phase.t_start < phase.t_end <= self.duration):
@@ -220,6 +224,27 @@ class Scenario:
                     f"Scenario.phases[{i}] ({phase.name!r}) = [{phase.t_start}, {phase.t_end}) s "
                     f"must satisfy settling_time ({self.settling_time}) <= t_start < t_end <= "
                     f"duration ({self.duration})")
+        if not isinstance(self.description, str):
+            raise ValueError(f"Scenario.description must be a string, got {self.description!r}")
+
+    # --- what the run needs -----------------------------------------------------------------
+    def notch_at(self, t: float) -> int:
+        """The throttle notch at time ``t`` [s]."""
+        notch = self.notch
+        for c in self.notch_changes:
+            if c.time <= t:
+                notch = c.notch
+        return notch
+
+    def grade_profile(self) -> GradeProfile:
+        return GradeProfile(self.grade)
+
+    def constant_load(self, params_load_force: float) -> float:
+        """The constant train force [N]: ``load_force``, else 0 with a Davis resistance, else
+        the parameter set's."""
+        if self.load_force is not None:
+            return float(self.load_force)
+        return 0.0 if self.resistance is not None else float(params_load_force)
 
     def replace(self, **changes) -> "Scenario":
         return dataclasses.replace(self, **changes)
@@ -230,21 +255,26 @@ class Scenario:
     @classmethod
     def from_dict(cls, data: dict) -> "Scenario":
         data = dict(data)
-        data["friction"] = schedule_from_dict(data["friction"])
-        data["phases"] = tuple(Phase(**p) for p in data.get("phases", ()))
+        # conditions first: the friction schedule may name them
+        conds = tuple(c if isinstance(c, FrictionCondition) else
+                      _as(FrictionCondition, c, f"Scenario.conditions[{i}]")
+                      for i, c in enumerate(data.get("conditions", ())))
+        for c in conds:
+            register(c)
+        data["conditions"] = conds
+        if "friction" in data:
+            data["friction"] = schedule_from_dict(data["friction"])
+        for key, kind in (("phases", Phase), ("notch_changes", NotchChange),
+                          ("grade", GradeChange)):
+            data[key] = tuple(_as(kind, p, f"Scenario.{key}[{i}]")
+                              for i, p in enumerate(data.get(key, ())))
+        if data.get("resistance") is not None:
+            data["resistance"] = _as(TrainResistance, data["resistance"], "Scenario.resistance")
+        unknown = sorted(set(data) - {f.name for f in dataclasses.fields(cls)})
+        if unknown:
+            raise ValueError(f"Scenario: unknown field(s) {', '.join(unknown)}; valid: "
+                             + ", ".join(f.name for f in dataclasses.fields(cls)))
         return cls(**data)
-
-
-def schedule_from_dict(data: dict) -> TimeSchedule | TrackSchedule:
-    data = dict(data)
-    kind = data.pop("kind", "time")
-    if kind == "time":
-        return TimeSchedule(data.get("initial", "dry"),
-                            tuple(FrictionChange(**c) for c in data.get("changes", ())))
-    if kind == "track":
-        return TrackSchedule(data.get("initial", "dry"),
-                             tuple(RailPatch(**p) for p in data.get("patches", ())))
-    raise ValueError(f"friction schedule kind must be 'time' or 'track', got {kind!r}")
 
 
 #: The presets' train resistance [N]: 90 % of the notch-8 tractive effort at 45 km/h, read

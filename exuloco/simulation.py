@@ -33,7 +33,7 @@ from drives import CreepControllerParameters
 from exuloco.defaults import DEFAULT_STEP
 from exuloco.parameters import LocomotiveParameters, parameter_set
 from contact import CONDITIONS
-from exuloco.results import CONDITION_NAMES, Results, add_wear
+from exuloco.results import Results, add_wear, condition_names
 from exuloco.scenario import Scenario, TimeSchedule, scenario as _preset
 from exuloco.traction import TractionChain
 
@@ -134,7 +134,7 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
         raise ValueError(f"max_creep = {max_creep!r} is outside the allowed range (0, 10]")
     chain = TractionChain(drive, AXLES, sc.notch, p, fidelity, controller, creep_control, substep,
                           integrator, slip_control, drive_params, controller_params,
-                          weight_transfer, sanding)
+                          weight_transfer, sanding, notch_changes=sc.notch_changes)
 
     record: list = []
     failure: list = []
@@ -178,19 +178,32 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
             return tuple(f"sanded-{c}" if on and f"sanded-{c}" in CONDITIONS else c
                          for c, on in zip(base_friction(t, positions), chain.sanded))
 
-    model = build_locomotive(p, friction=friction, torque=hook,
-                             initial_speed=sc.initial_speed, load_force=sc.load_force,
-                             load_mass=sc.load_mass)
-    start = model.current_state()
+    train = dict(initial_speed=sc.initial_speed, load_force=sc.constant_load(p.load_force),
+                 load_mass=sc.load_mass, resistance=sc.resistance,
+                 grade=sc.grade_profile() or None, train_length=sc.train_length,
+                 stop_speed=sc.stop_speed)
+    # a request the adhesion cannot hold at the start is capped at the controller's creep
+    # limit: the start begins with the cut that holds it (never refused)
+    limit = start_creep_limit(chain, sc.initial_speed) if chain.creep_control else None
+
+    def build(start_creep=None):
+        return build_locomotive(p, friction=friction, torque=hook, start_creep=start_creep,
+                                **train)
+
+    model = build(limit)
+    start_cut = _start_cut(model)
     if chain.weight_transfer:
         # the shares from the start's load transfer; the start is then found again with them
-        chain.set_load_shares(start.normal_force)
-        chain.start(start.speed, start.angular_speed)
-        model = build_locomotive(p, friction=friction, torque=hook,
-                                 initial_speed=sc.initial_speed, load_force=sc.load_force,
-                                 load_mass=sc.load_mass)
-        start = model.current_state()
-    chain.start(start.speed, start.angular_speed)  # the drives at the equilibrium wheel speeds
+        chain.set_load_shares(model.current_state().normal_force)
+        chain.start(sc.initial_speed, model.current_state().angular_speed)
+        model = build(limit)
+        start_cut = _start_cut(model)
+    if start_cut is not None:  # the cut through the circuit's actuators, then the start again
+        chain.start(sc.initial_speed, model.current_state().angular_speed, cut=start_cut)
+        model = build()
+    start = model.current_state()
+    # the drives at the equilibrium wheel speeds
+    chain.start(start.speed, start.angular_speed, cut=start_cut)
     model._apply_torque(chain.torque)
     t0 = _time.perf_counter()
     try:
@@ -207,6 +220,28 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
                    wall_time=wall, slip_control=chain.slip_control,
                    drive_params=dict(drive_params or {}), controller=chain.controller.name,
                    controller_params=dict(controller_params or {}))
+
+
+def start_creep_limit(chain: TractionChain, speed: float) -> float:
+    """The creep [1, the model's definition, ``exuloco.model``] at which the start is capped:
+    the adhesion controller's limit (its threshold, set point or detection creep, in its own
+    definition with its speed floor) re-expressed at the model's floor (slip velocity kept)."""
+    params = chain.controller_params
+    limit = next((getattr(params, name) for name in ("threshold", "set_point", "detection")
+                  if hasattr(params, name)), chain.params.creep_threshold)
+    from exuloco.model import DEFAULT_MIN_SPEED
+    slip_velocity = limit * max(speed, chain.controller_params.speed_floor)
+    return slip_velocity / max(speed, DEFAULT_MIN_SPEED)
+
+
+def _start_cut(model):
+    """Per-axle cut [1] the capped start needs (None if the request holds)."""
+    requested = model.initial["requested_torque"]
+    held = model.initial["torque"]
+    if np.all(held >= requested - 1e-9 * np.abs(requested)):
+        return None
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(requested > 0, 1.0 - held / requested, 0.0)
 
 
 def _series(out: dict, record: list, chain: TractionChain, every: int, origin: float,
@@ -242,12 +277,13 @@ def _series(out: dict, record: list, chain: TractionChain, every: int, origin: f
     # the conditions the model applied (its friction provider on the same schedule), coded
     names = out["friction"][rows]
     series["friction_code"] = np.full(names.shape, -1, dtype=np.int16)
-    for code, name in enumerate(CONDITION_NAMES):
+    known = condition_names()
+    for code, name in enumerate(known):
         series["friction_code"][names == name] = code
     if np.any(series["friction_code"] < 0):
         unknown = sorted(set(names[series["friction_code"] < 0].tolist()))
         raise ValueError(f"friction conditions {unknown} have no code; known: "
-                         + ", ".join(CONDITION_NAMES))
+                         + ", ".join(known))
     if not all(np.all(np.isfinite(v)) for v in series.values()):
         name = next(k for k, v in series.items() if not np.all(np.isfinite(v)))
         row = np.argwhere(~np.isfinite(series[name]))[0]

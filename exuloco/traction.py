@@ -138,7 +138,7 @@ class TractionChain:
                  substep: float | None = None, integrator: str | None = None,
                  slip_control: str | None = None, drive_params: dict | None = None,
                  controller_params: dict | None = None, weight_transfer: bool = False,
-                 sanding=None):
+                 sanding=None, notch_changes=()):
         self.kind = str(drive).lower()
         self.fidelity = fidelity
         self.axles = int(axles)
@@ -150,8 +150,15 @@ class TractionChain:
         self.notch = notch
         # each axle gets its share of the locomotive's six-axle envelope, also on a rig
         self.envelope = EnvelopeParameters(wheel_radius=p.wheel_radius, gear_ratio=p.gear_ratio)
-        # the notch request, tabulated once (validates the notch now)
-        self._envelope_request = EnvelopeTable(notch, self.envelope)
+        # the driver's throttle: (time [s], notch) changes after the initial notch; each
+        # notch's request tabulated once (validates the notches now)
+        self.notch_changes = tuple((float(t), int(n)) for t, n in
+                                   ((c.time, c.notch) if hasattr(c, "notch") else c
+                                    for c in notch_changes))
+        self._tables = {n: EnvelopeTable(n, self.envelope)
+                        for n in {notch, *(n for _, n in self.notch_changes)}}
+        self._envelope_request = self._tables[notch]
+        self._next_change = 0
         # the adhesion controller by name or parameters (the paper's threshold law by
         # default; its threshold is a locomotive parameter, Table 1); one law over the bank
         self.controller = make_controller(controller or "threshold", controller_params,
@@ -197,14 +204,27 @@ class TractionChain:
             raise ValueError(f"normal_forces must be {self.axles} positive numbers, got {n}")
         self.load_shares = n / n.mean()
 
-    def start(self, speed: float, angular_speed) -> np.ndarray:
-        """Steady state at the start: the full request, no cut; returns wheel torques [N m]."""
+    def start(self, speed: float, angular_speed, cut=None) -> np.ndarray:
+        """Steady state at the start: the full request, and the controller's cut ``cut`` (per
+        axle, default none: a start the adhesion cannot hold begins with the cut that holds
+        it, ``exuloco.simulation``); returns wheel torques [N m]."""
+        self._envelope_request = self._tables[self.notch]
+        self._next_change = 0
         request = self._envelope_request(speed)
         self.ramp.reset(request)
         self.controller.reset(self.axles)  # one state per axle: the law runs on the bank
         self.request = request
-        self.command = request * self.load_shares
-        self.cut = np.zeros(self.axles)
+        cut = np.zeros(self.axles) if cut is None else np.clip(np.broadcast_to(
+            np.asarray(cut, float), (self.axles,)), 0.0, 1.0)
+        self.cut = cut.copy()
+        if np.any(cut > 0):
+            if not self.creep_control:
+                raise ValueError("a start cut needs the creep controller (creep_control=True)")
+            self.controller.state[0] = cut
+        command = np.empty(self.axles)
+        for g in self._group_index:  # one actuator per group: the group's worst cut
+            command[g] = request * self.load_shares[g] * (1.0 - float(cut[g].max()))
+        self.command = command
         omega_m = self._gear * np.asarray(angular_speed, float)
         self.x = self.circuit.initial_state(self.command, omega_m)
         self.t = 0.0
@@ -218,6 +238,10 @@ class TractionChain:
         envelope, ramp and the adhesion controller per axle (one compiled call of the law's
         kernel, ``drives.adhesion_control``)."""
         dt = self._period
+        while (self._next_change < len(self.notch_changes)
+               and self.notch_changes[self._next_change][0] <= t + 1e-12):
+            self._envelope_request = self._tables[self.notch_changes[self._next_change][1]]
+            self._next_change += 1
         target = self._envelope_request(speed)
         if not self.creep_control:
             for _ in range(samples):

@@ -128,8 +128,21 @@ def test_bad_input_is_refused_before_the_run():
     # notch 8 at 25 km/h asks 2780 kW / 6.94 m/s / 6 = 67 kN per axle; the unloaded leading
     # axles (1, 4) carry less
     assert tractive_effort(25 / 3.6) / 6 == pytest.approx(2780e3 / (25 / 3.6) / 6, rel=1e-4)
+    # without creep control such a start is refused, naming the axles
     with pytest.raises(ValueError, match=r"exceeds the adhesion of axles 1, 4 "):
-        simulate(SHORT_WET.replace(initial_speed=25 / 3.6))
+        simulate(SHORT_WET.replace(initial_speed=25 / 3.6), creep_control=False)
+
+
+def test_a_start_beyond_adhesion_begins_with_the_controllers_cut():
+    """With creep control the same start is not refused: the leading axles (1, 4) begin with
+    the cut that holds them at the controller's threshold creep, the others with none."""
+    r = simulate(SHORT_WET.replace(initial_speed=25 / 3.6), drive="dc")
+    cut0 = r["creep_cut"][0]
+    assert cut0[0] > 0.05 and cut0[3] > 0.05
+    assert np.all(cut0[[1, 2, 4, 5]] == 0.0)
+    # held at (not beyond) the threshold: the start creep of the cut axles is at most 4 %
+    assert np.all(np.abs(r["creep"][0]) <= 0.04 * 1.001)
+    assert np.all(np.isfinite(r["tangential_force"]))
 
 
 def test_divergence_names_time_axle_quantity_and_writes_nothing(tmp_path):
