@@ -76,7 +76,10 @@ class CreepControllerParameters(Parameters):
         "settling after a friction change", 0.0, 1e3)
     sample_period: float = param(1e-3, "s", "assumed: 1 kHz control sampling of a traction drive",
                                  0.0, 1.0)
-    speed_floor: float = param(0.5, "m/s", "assumed: creep regularisation below 0.5 m/s", 0.0,
+    speed_floor: float = param(1.0, "m/s", "assumed: creep regularisation below 1 m/s, the "
+                               "contact model's floor (exuloco.model.DEFAULT_MIN_SPEED); at 0.5 "
+                               "the threshold law's loop gain at standstill made a wet start "
+                               "collapse (docs/CONTACT.md 'Standstill')", 0.0,
                                100.0)
 
 

@@ -212,8 +212,8 @@ def _replace_wet(schedule, condition: str):
     if not any(p.condition != schedule.initial for p in schedule.patches):
         raise ValueError("wet_condition: the base track schedule has no patch to replace")
     return TrackSchedule(schedule.initial, tuple(
-        RailPatch(p.start, p.end, condition if p.condition != schedule.initial else p.condition)
-        for p in schedule.patches))
+        RailPatch(p.start, p.end, condition if p.condition != schedule.initial else p.condition,
+                  p.transition) for p in schedule.patches), schedule.changes)
 
 
 def _patch_length(schedule, length):
@@ -223,8 +223,9 @@ def _patch_length(schedule, length):
     if isinstance(length, bool) or not isinstance(length, (int, float)) or not length > 0:
         raise ValueError(f"wet_patch_length_m = {length!r} must be a number > 0")
     return TrackSchedule(schedule.initial, tuple(
-        RailPatch(p.start, p.start + float(length), p.condition) if p.condition != schedule.initial
-        else p for p in schedule.patches))
+        RailPatch(p.start, p.start + float(length), p.condition,
+                  min(p.transition, float(length))) if p.condition != schedule.initial
+        else p for p in schedule.patches), schedule.changes)
 
 
 def cut(scenario: Scenario, duration: float, settling_time: float | None = None) -> Scenario:
@@ -236,8 +237,12 @@ def cut(scenario: Scenario, duration: float, settling_time: float | None = None)
     if isinstance(friction, TimeSchedule):
         friction = TimeSchedule(friction.initial,
                                 tuple(c for c in friction.changes if c.time < duration))
+    elif friction.changes:
+        friction = TrackSchedule(friction.initial, friction.patches,
+                                 tuple(c for c in friction.changes if c.time < duration))
+    notches = tuple(c for c in scenario.notch_changes if c.time < duration)
     return scenario.replace(duration=duration, phases=phases, friction=friction,
-                            settling_time=settling)
+                            settling_time=settling, notch_changes=notches)
 
 
 def build(base: Scenario, params: LocomotiveParameters, overrides: dict, drive: str,
@@ -301,7 +306,8 @@ def build(base: Scenario, params: LocomotiveParameters, overrides: dict, drive: 
 
 def base_inputs(base_scenario, params) -> tuple[Scenario, LocomotiveParameters]:
     """The base Scenario (or preset name) and parameter set (or name, or None = default)."""
-    sc = _preset(base_scenario) if isinstance(base_scenario, str) else base_scenario
+    from exuloco.scenario_files import scenario_or_file
+    sc = scenario_or_file(base_scenario) if isinstance(base_scenario, str) else base_scenario
     if not isinstance(sc, Scenario):
         raise ValueError(f"base_scenario must be a Scenario or a preset name, got "
                          f"{type(sc).__name__}")

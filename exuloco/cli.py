@@ -54,15 +54,42 @@ def _key_values(items, option: str) -> dict:
     return out
 
 
+def _check_writable(path: Path, option: str = "--out") -> None:
+    """Refuse an output folder that cannot be written, before any run (ValueError naming the
+    path): it must be a folder or not exist yet, and a probe must be creatable in it (a
+    temporary file) or in its nearest existing parent (a temporary folder). The probe is
+    removed; nothing is created."""
+    import os
+    import tempfile
+
+    path = Path(path)
+    where = path
+    while not where.exists() and where != where.parent:
+        where = where.parent
+    try:
+        if not where.is_dir():
+            raise NotADirectoryError(f"{where} is not a folder")
+        if where == path:
+            with tempfile.TemporaryFile(dir=where):
+                pass
+        else:
+            os.rmdir(tempfile.mkdtemp(prefix=".exuloco-probe-", dir=where))
+    except OSError as err:
+        raise ValueError(f"{option} {path}: cannot write there ({err.strerror or err})"
+                         ) from None
+
+
 def _simulate(args) -> int:
+    if args.out is not None:
+        _check_writable(args.out)
     import json
 
     from exuloco.simulation import simulate
 
     from exuloco.cases import cut
-    from exuloco.scenario import scenario
+    from exuloco.scenario_files import scenario_or_file
 
-    chosen = scenario(args.scenario)
+    chosen = scenario_or_file(args.scenario)
     if args.duration is not None:  # a shorter look: later changes and phases dropped
         if not 0 < args.duration <= chosen.duration:
             raise ValueError(f"--duration = {args.duration} s is outside the allowed range "
@@ -134,6 +161,7 @@ def _study(args) -> int:
 
 
 def _sweep(args) -> int:
+    _check_writable(args.out)
     from exuloco.sweep import SERIAL, parse_grid, sweep
 
     grid = parse_grid(args.param or [])
@@ -177,7 +205,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="power circuit: dc (the paper's per-axle DC drive), ac (an inverter "
                      "per axle), dc-series (series motors on one main alternator)")
     sim.add_argument("--scenario", default="dry-wet-dry",
-                     help="preset name (dry-wet, dry-wet-dry, ...-polach, ...-track)")
+                     help="preset name (dry-wet, dry-wet-dry, ...-polach, ...-track, start-dry, "
+                     "...) or a scenario file FILE.toml (docs/SCENARIOS.md)")
     sim.add_argument("--fidelity", choices=("averaged", "switching"), default="averaged")
     sim.add_argument("--params", default="gt46ace", help="parameter set name")
     sim.add_argument("--step-ms", type=float, default=DEFAULT_STEP * 1e3,
@@ -213,7 +242,8 @@ def build_parser() -> argparse.ArgumentParser:
     study.set_defaults(func=_study)
 
     sw = sub.add_parser("sweep", help="run a parameter sweep on Dask; write sweep.csv")
-    sw.add_argument("--scenario", default="dry-wet-polach", help="base preset name")
+    sw.add_argument("--scenario", default="dry-wet-polach",
+                    help="base preset name or scenario file FILE.toml")
     sw.add_argument("--drive", default="dc", help="drives, comma separated (ac,dc)")
     sw.add_argument("--param", action="append", metavar="NAME=VALUES",
                     help="a grid axis: NAME=a:b:n (linspace) or NAME=v1,v2,...; repeat to "
@@ -265,16 +295,65 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: exit code of a command stopped by SIGINT (Ctrl-C): 128 + 2, as shells report it
+INTERRUPTED = 130
+
+
+def _one_line(err) -> str:
+    """An error's message on one line: its first line, and the cause where that line only
+    introduces it (Exudyn's "Error in Python USER FUNCTION ...:" then "ZeroDivisionError: ...")."""
+    lines = [line.strip() for line in str(err).splitlines() if line.strip()] or [repr(err)]
+    return f"{lines[0]} {lines[1]}" if len(lines) > 1 and lines[0].endswith(":") else lines[0]
+
+
+def _interrupted(args) -> int:
+    if not getattr(args, "quiet", True):
+        sys.stderr.write("\n")  # end a progress bar's line
+    kept = {"simulate": "; no partial file was written",
+            "sweep": "; finished cases are kept: rerun the same command to resume"}
+    print(f"exuloco {args.command}: interrupted{kept.get(args.command, '')}", file=sys.stderr)
+    return INTERRUPTED
+
+
 def main(argv=None) -> int:
+    import signal
+    import threading
+
     args = build_parser().parse_args(argv)
+    # Ctrl-C raises KeyboardInterrupt; raised in a user function inside Exudyn's solver it
+    # comes back as a RuntimeError, so the interrupt is noted here and reported as itself
+    interrupts: list = []
+
+    def on_sigint(signum, frame):
+        interrupts.append(signum)
+        signal.default_int_handler(signum, frame)
+
+    own = (threading.current_thread() is threading.main_thread()
+           and signal.getsignal(signal.SIGINT) is signal.default_int_handler)
+    if own:
+        signal.signal(signal.SIGINT, on_sigint)
     try:
-        return args.func(args)
+        code = args.func(args)
+    except KeyboardInterrupt:
+        return _interrupted(args)
     except (ValueError, KeyError, TypeError) as err:
-        print(f"exuloco {args.command}: error: {err}", file=sys.stderr)
+        if interrupts:
+            return _interrupted(args)
+        print(f"exuloco {args.command}: error: {_one_line(err)}", file=sys.stderr)
         return 2
     except RuntimeError as err:  # SimulationDiverged, ModelDivergence: nothing was written
-        print(f"exuloco {args.command}: simulation failed: {err}", file=sys.stderr)
+        if interrupts:
+            return _interrupted(args)
+        print(f"exuloco {args.command}: simulation failed: {_one_line(err)}", file=sys.stderr)
         return 3
+    except Exception:
+        if interrupts:
+            return _interrupted(args)
+        raise
+    finally:
+        if own:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+    return _interrupted(args) if interrupts else code
 
 
 if __name__ == "__main__":

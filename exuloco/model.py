@@ -130,8 +130,9 @@ _OVT = exu.OutputVariableType
 N_AXLES = 6
 N_LOCO_DOF = 21
 #: the speed floor of the creep definition [m/s] (``build_locomotive(min_speed=)``): below
-#: it the creep law is in slip-velocity form, s = w / 0.1 m/s (docs/CONTACT.md "Standstill")
-DEFAULT_MIN_SPEED = 0.5
+#: it the creep law is in slip-velocity form, s = w / 1 m/s, the same floor as the adhesion
+#: controllers' creep measurement (``speed_floor``); docs/CONTACT.md "Standstill"
+DEFAULT_MIN_SPEED = 1.0
 
 #: Exudyn ODE2 index of each named coordinate (see the module docstring)
 DOF_LABELS: tuple[str, ...] = (
@@ -867,7 +868,9 @@ def _set_initial_state(model: LocomotiveModel, V0: float, equilibrium: bool,
             if start_creep is not None:
                 torque0 = _start_torque(model, V0, torque0, start_creep, q, v)
                 model._apply_torque(torque0)
-            q, v, info = _quasi_static(model, V0, torque0, q, v)
+            q, v, info = _quasi_static(model, V0, torque0, q, v,
+                                       warm=model.initial.pop("warm", None))
+            info.pop("warm")
             store(q, v)
             _push_variables(model, 0.0, q, v)
     finally:
@@ -915,15 +918,6 @@ def _start_torque(model, V0, torque, start_creep, q, v) -> np.ndarray:
     Q_ref, C_ref = model.creep_stiffness_ref
     Vc = max(V0, model.min_speed)
     m_all = p.total_mass + model.initial["load_mass"]
-    probes = []
-    for share in (0.1, 0.2):
-        model._apply_torque(share * torque)
-        qq, vv, _info = _quasi_static(model, V0, share * torque, q, v)
-        probes.append((share * np.sum(torque) / R,
-                       model.state_from_coordinates(0.0, qq, vv).normal_force))
-    (F1, N1), (F2, N2) = probes
-    slope = (N2 - N1) / (F2 - F1) if F2 != F1 else np.zeros(N_AXLES)
-
     def hold(N):
         out = np.empty(N_AXLES)
         for i in range(N_AXLES):
@@ -932,6 +926,17 @@ def _start_torque(model, V0, torque, start_creep, q, v) -> np.ndarray:
             out[i] = _axle_force(conds[i], N[i], s, Vc, C)
         return out
 
+    # probes well inside every axle's adhesion at the static load: a quarter and a half of it
+    base = np.minimum(torque, hold(np.full(N_AXLES, model.initial["contact_preload"])) * R)
+    probes = []
+    for share in (0.25, 0.5):
+        model._apply_torque(share * base)
+        qq, vv, info = _quasi_static(model, V0, share * base, q, v)
+        probes.append((share * np.sum(base) / R,
+                       model.state_from_coordinates(0.0, qq, vv).normal_force))
+    warm0 = info["warm"]
+    (F1, N1), (F2, N2) = probes
+    slope = (N2 - N1) / (F2 - F1) if F2 != F1 else np.zeros(N_AXLES)
     capped = torque.copy()
     for _ in range(50):
         N = np.maximum(N1 + slope * (np.sum(capped) / R - F1), 1.0)
@@ -941,17 +946,22 @@ def _start_torque(model, V0, torque, start_creep, q, v) -> np.ndarray:
         if np.allclose(new, capped, rtol=1e-9, atol=1e-6):
             break
         capped = 0.5 * (capped + new)  # damped: the load transfer feeds back
+    model.initial["normal_guess"] = N
     for _ in range(5):  # the line is an approximation: back off until the full solve holds
-        try:
-            model._apply_torque(capped)
-            _quasi_static(model, V0, capped, q, v)
+        try:  # continuation from the half-load probe in four steps: Newton stays on the
+            warm = warm0  # rising side of the flat low-speed curves
+            for f in (0.25, 0.5, 0.75, 1.0):
+                target = 0.5 * base + f * (capped - 0.5 * base)
+                model._apply_torque(target)
+                warm = _quasi_static(model, V0, target, q, v, warm=warm)[2]["warm"]
+            model.initial["warm"] = warm
             return capped
         except ValueError:
             capped = np.where(capped < torque, 0.97 * capped, capped)
     return capped
 
 
-def _quasi_static(model, V0, torque, q, v, tol=1e-9, max_iter=30):
+def _quasi_static(model, V0, torque, q, v, tol=1e-9, max_iter=30, warm=None):
     """Newton on Exudyn's own residual for the steadily accelerating train.
 
     Unknowns: all coordinates except the spins and the body x (the train's x is the reference),
@@ -972,9 +982,11 @@ def _quasi_static(model, V0, torque, q, v, tol=1e-9, max_iter=30):
     creep_rate = 1.0 if V0 >= model.min_speed else 0.0
     resist = _external_resistance(model, V0)
 
-    # first guess from the longitudinal balance and the static axle load
+    # first guess from the longitudinal balance and the static axle load (or the load
+    # transfer's estimate of a capped start, ``_start_torque``)
     a = (np.sum(torque) / R - resist) / (m_all + N_AXLES * J / R ** 2)
-    N = np.full(N_AXLES, model.initial["contact_preload"])
+    N = np.asarray(model.initial.get("normal_guess",
+                                     np.full(N_AXLES, model.initial["contact_preload"])))
     s0 = np.zeros(N_AXLES)
     for _ in range(3):
         F = (torque - J * a * (1 + creep_rate * s0) / R) / R
@@ -1005,6 +1017,9 @@ def _quasi_static(model, V0, torque, q, v, tol=1e-9, max_iter=30):
         return res(qq, vv) - M @ accel(aa, ss)
 
     z = np.concatenate([q[pos_idx], v[spin], [a]])
+    if warm is not None:  # continuation: start from a neighbouring solution (q, v, a)
+        v = warm[1].copy()
+        z = np.concatenate([warm[0][pos_idx], warm[1][spin], [warm[2]]])
     scale = np.concatenate([np.full(len(pos_idx), 1e-6), np.full(6, 1e-6 * max(V0, 1) / R),
                             [1e-6]])
     r = G(z)
@@ -1020,7 +1035,10 @@ def _quasi_static(model, V0, torque, q, v, tol=1e-9, max_iter=30):
                 dz = np.zeros(len(z))
                 dz[j] = scale[j]
                 Jac[:, j] = (G(z + dz) - G(z - dz)) / (2 * scale[j])
-        dz = np.linalg.solve(Jac, r)
+        try:
+            dz = np.linalg.solve(Jac, r)
+        except np.linalg.LinAlgError:  # an axle on a flat stretch of its curve
+            dz = np.linalg.lstsq(Jac, r, rcond=None)[0]
         for _ in range(12):  # backtracking: a full step can jump across the adhesion peak
             z_new = z - dz
             r_new = G(z_new)
@@ -1067,7 +1085,7 @@ def _quasi_static(model, V0, torque, q, v, tol=1e-9, max_iter=30):
                 f"{V0:.4g} m/s on {conds[i].name!r} rail, beyond its adhesion peak at creep "
                 f"{peak:.4g}: the initial torque is at or beyond the adhesion limit; lower the "
                 "torque or notch")
-    return qq, vv, {"acceleration": float(aa), "creep": creep,
+    return qq, vv, {"acceleration": float(aa), "creep": creep, "warm": (qq, vv, float(aa)),
                     "residual": float(np.linalg.norm(r))}
 
 

@@ -200,7 +200,7 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
         start_cut = _start_cut(model)
     if start_cut is not None:  # the cut through the circuit's actuators, then the start again
         chain.start(sc.initial_speed, model.current_state().angular_speed, cut=start_cut)
-        model = build()
+        model = build(limit)  # binds no more: the start solved by the same continuation
     start = model.current_state()
     # the drives at the equilibrium wheel speeds
     chain.start(start.speed, start.angular_speed, cut=start_cut)
