@@ -147,6 +147,10 @@ def _study(args) -> int:
         from studies.control_study import write_report
         print(write_report(args.out))
         return 0
+    elif args.study == "start":
+        from studies.start_study import write_report
+        print(write_report(args.out, with_map=args.map))
+        return 0
     elif args.study == "dc-circuit":
         from studies.dc_circuit import write_report
         print(write_report(args.out))
@@ -235,8 +239,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     study = sub.add_parser("study", help="run a study and write its Markdown report")
     study.add_argument("study", choices=("wear", "controllers", "sensitivity", "control",
-                                         "dc-circuit"))
+                                         "dc-circuit", "start"))
     study.add_argument("--out", type=Path, required=True, help="output folder")
+    study.add_argument("--map", action="store_true",
+                       help="start: also compute the speed-range map (about 3 minutes)")
     study.add_argument("--reuse", action="store_true",
                        help="wear: load runs already saved in OUT/runs instead of re-running")
     study.set_defaults(func=_study)

@@ -318,7 +318,33 @@ def _presets() -> dict[str, Scenario]:
     return out
 
 
-PRESETS: dict[str, Scenario] = _presets()
+#: the start presets' train: 4,500 t of 90 t cars (paper Table 1: 50 x 90 t), resisting by
+#: the modified Davis equation for freight cars (``TrainResistance.freight``), level track
+START_RESISTANCE = TrainResistance.freight(4.5e6, 90e3)
+#: the start presets' leaf patch [m]: the train stands on 100 m of leaf-contaminated rail
+#: (from 50 m behind axle 1 to 50 m ahead), 5 m transitions, then dry rail
+START_LEAF_PATCH = RailPatch(-50.0, 50.0, "leaves", 5.0)
+
+
+def _start_presets() -> dict[str, Scenario]:
+    """From standstill to 20 km/h at notch 8: dry, Polach's wet set, a leaf patch."""
+    common = dict(initial_speed=0.0, notch=8, load_mass=4.5e6, load_force=0.0,
+                  resistance=START_RESISTANCE, settling_time=0.0, stop_speed=20 * KMH)
+    return {
+        "start-dry": Scenario("start-dry", duration=120.0, friction=TimeSchedule("dry"),
+                              description="4,500 t from standstill to 20 km/h, dry rail",
+                              phases=(Phase("start", 0.0, 120.0),), **common),
+        "start-wet": Scenario("start-wet", duration=150.0, friction=TimeSchedule("polach-wet"),
+                              description="4,500 t from standstill to 20 km/h, Polach's wet set",
+                              phases=(Phase("start", 0.0, 150.0),), **common),
+        "start-leaves": Scenario(
+            "start-leaves", duration=60.0, friction=TrackSchedule("dry", (START_LEAF_PATCH,)),
+            description="4,500 t from standstill on a 100 m leaf patch, dry beyond",
+            phases=(Phase("start", 0.0, 60.0),), **common),
+    }
+
+
+PRESETS: dict[str, Scenario] = {**_presets(), **_start_presets()}
 
 
 def scenario(name: str) -> Scenario:
