@@ -138,6 +138,7 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
 
     record: list = []
     failure: list = []
+    interrupted: list = []
     report = {"next": 0.0}
 
     def hook(t, state):
@@ -155,6 +156,9 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
         except (SimulationDiverged, FloatingPointError) as err:
             failure.append(SimulationDiverged(str(err)))
             raise failure[-1]
+        except KeyboardInterrupt:  # Exudyn turns it into a solver error: kept, re-raised below
+            interrupted.append(True)
+            raise
         if progress is not None and t >= report["next"]:
             progress(t, sc.duration)
             report["next"] = t + 0.5
@@ -209,6 +213,8 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
     try:
         out = run(model, sc.duration, step)
     except ModelDivergence as err:
+        if interrupted:
+            raise KeyboardInterrupt from None
         if failure:
             raise failure[-1] from None
         raise SimulationDiverged(str(err)) from None

@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from exuloco.cases import Case, plan
-from exuloco.io import atomic_path, write_text
+from exuloco.io import atomic_path, remove_partial, write_text
 
 AXLES = 6
 SERIAL = "serial"
@@ -185,38 +185,49 @@ def _case_dir(out: Path, case: Case) -> Path:
     return out / "cases" / case.case_id
 
 
+#: the summary.json keys the table needs (``rows_for``)
+_SUMMARY_KEYS = ("phases", "wear_mass_g", "final_speed_kmh", "simulated_time_s", "wall_time_s")
+
+
 def read_back(out: Path, case: Case) -> dict | None:
     """The stored outcome of a finished case whose inputs equal ``case``'s, else None."""
     folder = _case_dir(out, case)
     try:
         stored = json.loads((folder / "case.json").read_text(encoding="utf-8"))
         summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
-    except (FileNotFoundError, json.JSONDecodeError):
+    except (OSError, ValueError):  # missing, unreadable, not UTF-8, not JSON: run it again
         return None
     if stored != case.inputs():
         return None  # the base or the options changed: run it again
+    if not (isinstance(summary, dict) and summary.get("case_id") == case.case_id
+            and all(k in summary for k in _SUMMARY_KEYS)):
+        return None  # not this case's summary, or not a whole one
     return {"case_id": case.case_id, "status": "ok", "error": "", "traceback": "",
             "summary": summary, "wall_time_s": summary.get("case_wall_time_s", math.nan),
             "worker": "read back"}
 
 
 def store(out: Path, case: Case, outcome: dict) -> None:
-    """case.json, then summary.json (a finished case) or error.json (a failed one)."""
+    """case.json, then summary.json (a finished case) or error.json (a failed one).
+
+    An earlier summary.json or error.json is removed first: a process killed in between
+    leaves case.json alone, never new inputs beside an old summary."""
     folder = _case_dir(out, case)
+    for name in ("summary.json", "error.json"):
+        (folder / name).unlink(missing_ok=True)
     write_text(folder / "case.json", json.dumps(case.inputs(), indent=2) + "\n")
     if outcome["status"] == "ok":
-        (folder / "error.json").unlink(missing_ok=True)
         summary = dict(outcome["summary"], case_id=case.case_id,
                        case_wall_time_s=outcome["wall_time_s"])
         write_text(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
     else:
-        (folder / "summary.json").unlink(missing_ok=True)
         error = {k: outcome[k] for k in ("case_id", "error", "traceback", "wall_time_s", "worker")}
         write_text(folder / "error.json", json.dumps(error, indent=2) + "\n")
 
 
 def write_table(out: Path, table: SweepTable) -> list[Path]:
     """sweep.csv, and sweep.parquet when pyarrow is importable; each atomically."""
+    remove_partial(out)  # a killed sweep's temporary files
     written = [write_text(out / "sweep.csv", table.csv())]
     try:
         import pyarrow as pa
@@ -350,6 +361,7 @@ def sweep(base_scenario, cases, drive="dc", params=None, client=None, out=None,
     outcomes: dict[str, dict] = {}
     if out is not None:
         for case in planned:
+            remove_partial(_case_dir(out, case))  # a killed sweep's temporary files
             stored = read_back(out, case)
             if stored is not None:
                 outcomes[case.case_id] = stored

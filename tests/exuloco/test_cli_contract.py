@@ -1,0 +1,106 @@
+"""The command line's error contract: 0 for a finished run, 2 for bad input (refused before
+any model is built), 3 for a run that diverged (named time, axle and quantity), each failure
+as one line on stderr and no output files."""
+import sys
+
+import pytest
+
+from exuloco.cli import main as cli_main
+
+SIMULATION = sys.modules["exuloco.simulation"]
+
+
+def one_line(capsys) -> str:
+    err = [line for line in capsys.readouterr().err.splitlines()
+           if line.strip() and not line.startswith("NOTE: EXUDYN")]  # Exudyn's import note
+    assert len(err) == 1, err
+    return err[0]
+
+
+def test_a_diverging_run_exits_3_naming_time_axle_and_quantity(tmp_path, monkeypatch, capsys):
+    """A real divergence: without creep control, the leading axles of Polach's wet rail run
+    into macro-slip after the change at 10 s."""
+    real = SIMULATION.simulate
+    monkeypatch.setattr(SIMULATION, "simulate", lambda *a, **kw: real(
+        *a, **{**kw, "creep_control": False, "max_creep": 0.06}))
+    out = tmp_path / "run"
+    assert cli_main(["simulate", "--scenario", "dry-wet-polach", "--duration", "12", "--quiet",
+                     "--out", str(out)]) == 3
+    line = one_line(capsys)
+    assert line.startswith("exuloco simulate: simulation failed: creep on axle ")
+    assert "at t = 1" in line and "(limit 0.06)" in line
+    assert not out.exists() or list(out.iterdir()) == []
+
+
+def test_a_solver_message_on_many_lines_is_reported_on_one(monkeypatch, capsys):
+    def solver_fails(*args, **kwargs):  # the shape of Exudyn's user-function error
+        raise RuntimeError("solver failed at t = 1.001 s: Error in Python USER FUNCTION "
+                           "'PreStepUserFunction failed':\nZeroDivisionError: division by zero"
+                           "\n\nAt:\n  model.py(656): prestep\n; check your Python code!")
+    monkeypatch.setattr(SIMULATION, "simulate", solver_fails)
+    assert cli_main(["simulate", "--duration", "0.3", "--quiet"]) == 3
+    assert one_line(capsys) == (
+        "exuloco simulate: simulation failed: solver failed at t = 1.001 s: Error in Python "
+        "USER FUNCTION 'PreStepUserFunction failed': ZeroDivisionError: division by zero")
+
+
+@pytest.mark.parametrize("args, names", [
+    (["--step-ms", "50"], "step = 0.05"),
+    (["--duration", "99"], "--duration = 99.0"),
+    (["--params", "nope"], "parameter set"),
+    (["--controller-param", "threshold=7"], "threshold"),
+    (["--drive-param", "no_such_field=1"], "no_such_field"),
+])
+def test_bad_input_exits_2_before_any_model_is_built(tmp_path, monkeypatch, capsys, args, names):
+    import exuloco.model as model
+
+    def must_not_build(*a, **kw):
+        raise AssertionError("a model was built")
+    monkeypatch.setattr(model, "build_locomotive", must_not_build)
+    out = tmp_path / "run"
+    assert cli_main(["simulate", "--duration", "0.3", "--quiet", *args, "--out", str(out)]) == 2
+    line = one_line(capsys)
+    assert line.startswith("exuloco simulate: error: ") and names in line, line
+    assert not out.exists()
+
+
+def test_a_finished_run_exits_0_and_writes_the_three_files(tmp_path, capsys):
+    assert cli_main(["simulate", "--duration", "0.3", "--quiet", "--out", str(tmp_path)]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["phases.csv", "series.npz",
+                                                         "summary.json"]
+    assert "error" not in capsys.readouterr().err
+
+
+def test_a_nan_names_time_axle_and_quantity(tmp_path, monkeypatch, capsys):
+    """A NaN injected into one drive state (axle 3, from 0.1 s on) stops the run as diverged,
+    naming the state, the axle and the time; the command line exits 3 and writes nothing."""
+    import numpy as np
+
+    import drives.circuits as circuits
+    from exuloco import SimulationDiverged, simulate
+    from exuloco.scenario import Scenario
+
+    real = circuits.make_circuit
+
+    def poisoned(*args, **kwargs):
+        circuit = real(*args, **kwargs)
+        step = circuit.step
+
+        def nan_on_axle_3(t, x, command, omega, h):
+            x, torque = step(t, x, command, omega, h)
+            if t >= 0.1:
+                x = np.array(x, dtype=float)
+                x[0, 2] = np.nan
+            return x, torque
+        circuit.step = nan_on_axle_3
+        return circuit
+    monkeypatch.setattr(circuits, "make_circuit", poisoned)
+    with pytest.raises(SimulationDiverged, match=r"non-finite drive state '\w+' on axle 3 at "
+                                                 r"t = 0\.10\d* s"):
+        simulate(Scenario("short", duration=0.3, settling_time=0.0), drive="dc")
+    out = tmp_path / "run"
+    assert cli_main(["simulate", "--duration", "0.3", "--quiet", "--out", str(out)]) == 3
+    line = one_line(capsys)
+    assert line.startswith("exuloco simulate: simulation failed: non-finite drive state ")
+    assert "on axle 3 at t = 0.1" in line
+    assert not out.exists()
