@@ -129,10 +129,7 @@ _OVT = exu.OutputVariableType
 
 N_AXLES = 6
 N_LOCO_DOF = 21
-#: the speed floor of the creep definition [m/s] (``build_locomotive(min_speed=)``): below
-#: it the creep law is in slip-velocity form, s = w / 1 m/s, the same floor as the adhesion
-#: controllers' creep measurement (``speed_floor``); docs/CONTACT.md "Standstill"
-DEFAULT_MIN_SPEED = 1.0
+from exuloco.defaults import DEFAULT_MIN_SPEED  # noqa: E402 (the creep floor, 1 m/s)
 
 #: Exudyn ODE2 index of each named coordinate (see the module docstring)
 DOF_LABELS: tuple[str, ...] = (
@@ -361,17 +358,6 @@ def _add_variable_load(mbs, marker, value, keep):
     uf = CreateSymbolicUserFunction(mbs, load_uf, "loadUserFunction", itemTypeName="LoadCoordinate")
     keep.append(uf)
     return mbs.AddLoad(LoadCoordinate(markerNumber=marker, load=0.0, loadUserFunction=uf))
-
-
-def _resistance_uf(resistance):
-    """Davis a sat(v / v_s) + b v + c v |v| on the train coordinate (Exudyn applies -f)."""
-    a, b, c = float(resistance.a), float(resistance.b), float(resistance.c)
-    inv = 1.0 / float(resistance.standstill_speed)
-
-    def resistance_uf(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
-        return (a * esym.min(esym.max(velocity * inv, -1.0), 1.0) + b * velocity
-                + c * velocity * esym.abs(velocity))
-    return resistance_uf
 
 
 def creep_stiffness(wheel_load, Q_ref: float, C_ref: float):
@@ -603,13 +589,13 @@ def build_locomotive(params: LocomotiveParameters | None = None, friction="dry",
         damping=[coupler_damping, 0, 0]))
     markers["train"] = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nodes["train"], coordinate=0))
     loads["load_force"] = mbs.AddLoad(LoadCoordinate(markerNumber=markers["train"], load=-F_load))
-    if resistance is not None:  # Davis, on the train's speed, in the implicit system
-        uf = CreateSymbolicUserFunction(mbs, _resistance_uf(resistance), "springForceUserFunction",
-                                        itemTypeName="ObjectConnectorCoordinateSpringDamper")
-        keep.append(uf)
-        objects["resistance"] = mbs.AddObject(ObjectConnectorCoordinateSpringDamper(
-            markerNumbers=[m_ground, markers["train"]], stiffness=0.0, damping=0.0,
-            springForceUserFunction=uf))
+    if resistance is not None:
+        # Davis, on the train's speed, set once per step (a one-step lag): as a connector in
+        # the implicit system its standstill slope a / v_s (4.5e6 N s/m) stayed in the one
+        # Jacobian of the run and cost a second Newton iteration on every later step
+        variables["resistance"] = esym.Real(f"exuloco{mid}_resistance", 0.0)
+        loads["resistance"] = _add_variable_load(mbs, markers["train"], variables["resistance"],
+                                                 keep)
     if grade:  # weight components along the track, set once per step (they change slowly)
         variables["grade"] = [esym.Real(f"exuloco{mid}_grade{k}", 0.0) for k in range(2)]
         markers["body_x"] = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nodes["body"],
@@ -674,6 +660,8 @@ def _install_prestep(model: LocomotiveModel) -> None:
     stop_speed = model.stop_speed if model.stop_speed is not None else math.inf
     grade_forces = _grade_forces(model) if model.grade is not None else None
     grade_vars = var.get("grade")
+    resistance = model.resistance
+    resistance_var = var.get("resistance")
 
     def apply_friction(conds):
         if conds is last["friction"]:
@@ -712,6 +700,8 @@ def _install_prestep(model: LocomotiveModel) -> None:
             if tq.shape != (N_AXLES,) or not math.isfinite(float(tq.sum())):
                 raise ModelDivergence(f"torque hook returned {tq!r} at t = {t:.6g} s")
             apply_torque(tq)
+        if resistance is not None:
+            resistance_var.SetValue(-resistance.force(v[TRAIN_X]))
         if grade_forces is not None:
             f_loco, f_train = grade_forces(q[0])
             grade_vars[0].SetValue(f_loco)
@@ -1113,6 +1103,14 @@ def run(model: LocomotiveModel, end_time: float, step: float = 1e-3, *,
     if not (end_time > 0 and step > 0 and end_time >= step):
         raise ValueError(f"need end_time >= step > 0, got end_time={end_time!r}, step={step!r}")
     mbs = model.mbs
+    res = model.resistance
+    if res is not None:  # the explicit standstill slope a / v_s must stay stable over a step
+        ratio = res.a * step / (res.standstill_speed * model.initial["load_mass"])
+        if ratio > 1.0:
+            raise ValueError(
+                f"TrainResistance.standstill_speed = {res.standstill_speed:g} m/s is too small "
+                f"for step = {step:g} s: a h / (v_s m_load) = {ratio:.3g} must be <= 1, so "
+                f"v_s >= {res.a * step / model.initial['load_mass']:.3g} m/s")
     if getattr(model, "_ran", False):
         raise RuntimeError("run(model) can be called once per model; build a new one")
     sd = mbs.systemData

@@ -258,6 +258,11 @@ def add_wear(series: dict[str, np.ndarray], params: LocomotiveParameters) -> dic
             continue
         rate[on] = 2 * paper_wear_rate(index[on], name)  # two contacts per axle
     out["wear_rate"] = rate
-    speed = np.asarray(series["vehicle_speed"], dtype=float)[:, None]
+    # the rolled distance rate at the creep law's floor below it: index x speed is then the
+    # frictional power F w / A the regularised creep (s = w / max(|V|, v_reg)) implies, so a
+    # wheel spinning at standstill wears the rail (rail burn) instead of wearing nothing
+    from exuloco.defaults import DEFAULT_MIN_SPEED
+    speed = np.maximum(np.abs(np.asarray(series["vehicle_speed"], dtype=float)),
+                       DEFAULT_MIN_SPEED)[:, None]
     out["wear_rate_t_gamma"] = 2 * t_gamma_wear_rate(index, speed, patch.area)
     return out

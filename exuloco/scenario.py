@@ -57,8 +57,10 @@ class NotchChange:
 class TrainResistance:
     """Davis train resistance R = a + b v + c v^2 [N], v the train speed [m/s], acting
     against the motion (and, at standstill, up to ``a`` against whatever pushes the train:
-    regularised over ``standstill_speed``, so a train at rest without traction stays at
-    rest on level track).
+    regularised over ``standstill_speed`` [m/s], so a train at rest without traction stays at
+    rest on level track). The model applies it once per step from the train speed of the step
+    start; ``run`` refuses a ``standstill_speed`` whose slope a / v_s would make that unstable
+    (a h / (v_s m_load) > 1).
 
     a [N], b [N s/m], c [N s^2/m^2]; ``source`` says where they come from. ``freight`` builds
     them from the modified Davis equation for freight cars.

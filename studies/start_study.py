@@ -60,8 +60,14 @@ def run_start(name: str, drive: str) -> dict:
             "peak_effort": float(force.max()), "mean_effort": float(force.mean()),
             "creep_mean": r["creep"].mean(axis=0).tolist(),
             "wear_mass": r.wear_mass(0.0, float(t[-1])).tolist(),
+            "wear_mass_t_gamma": _integral(r, "wear_rate_t_gamma").tolist(),
             "wall": float(r.wall_time), "t": t[::50].tolist(), "v": v[::50].tolist(),
             "effort": force[::50].tolist()}
+
+
+def _integral(r, name):
+    from exuloco.results import integrate
+    return integrate(r.t, r[name], 0.0, float(r.t[-1]))
 
 
 def _map_case(args) -> dict:
@@ -136,6 +142,62 @@ def fig_map(cells: list[dict], out: Path) -> Path:
     return save_figure(fig, out / "speed_map.png")
 
 
+def findings(rows: list[dict]) -> list[str]:
+    """The report's findings, with the numbers of ``rows``."""
+    get = {(r["scenario"], r["drive"]): r for r in rows}
+    out = []
+    dry, wet = get.get(("start-dry", "dc")), get.get(("start-wet", "dc"))
+    if dry and wet:
+        out.append(
+            f"- **Adhesion, not the 600 kN rating, limits every start.** Dry rail: "
+            f"{dry['mean_effort'] / 1e3:.0f} kN mean ({dry['mean_effort'] / 600e3:.0%} of the "
+            f"rating), 20 km/h after {dry['time']:.0f} s and {dry['distance']:.0f} m; Polach's "
+            f"wet set: {wet['mean_effort'] / 1e3:.0f} kN, {wet['time']:.0f} s. The leading axle of "
+            "each bogie is unloaded by the traction (load transfer, no compensation in the "
+            "paper's geometry) and runs capped at the 4 % threshold from the first step.")
+    bogie = get.get(("start-dry", "ac-bogie"))
+    if bogie and dry:
+        out.append(
+            f"- **An inverter per bogie starts faster on dry rail** ({bogie['time']:.0f} s, "
+            f"{bogie['mean_effort'] / 1e3:.0f} kN mean): on one stator frequency an axle that "
+            "speeds up sees less slip frequency and so less torque, so the unloaded leading "
+            "axle sheds torque to the loaded trailing ones without a cut (mean creep above); "
+            "on Polach's wet set every axle sits at the adhesion limit and the per-axle drives "
+            "do as well.")
+    series = get.get(("start-dry", "dc-series"))
+    if series:
+        out.append(
+            f"- **The DC series circuit does not start the train with the paper's threshold "
+            f"law** (dry: {series['final_speed'] * 3.6:.1f} km/h after {series['time']:.0f} s, "
+            f"{series['mean_effort'] / 1e3:.0f} kN mean). Its one actuator is the main "
+            "alternator's excitation (time constant 0.3 s, assumed): the worst axle's cut acts "
+            "on all six motors, the integrator winds up while the excitation lags, the effort "
+            "collapses to zero and is restored at 0.2 /s, and the cycle repeats (the effort "
+            "trace above). This is the same mismatch of a fast law and a slow actuator that made "
+            "the DC circuit hunt at 45 km/h (docs/reports/dc_circuit); real DC locomotives "
+            "start such trains with slip systems tuned to the excitation, which this project "
+            "does not yet model. It is a finding about the controller on this circuit, not a "
+            "claim about DC locomotives.")
+    leaves_ac, leaves_dc = get.get(("start-leaves", "ac")), get.get(("start-leaves", "dc"))
+    if leaves_ac and leaves_dc:
+        out.append(
+            f"- **On the leaf patch the train barely moves** (mu0 0.05: at most about 60 kN at "
+            f"the rail against 45 kN of resistance). AC holds {leaves_ac['mean_effort'] / 1e3:.0f} "
+            f"kN and creeps to {leaves_ac['final_speed'] * 3.6:.2f} km/h in "
+            f"{leaves_ac['time']:.0f} s; DC's threshold law hunts (the bogies' axles in phase: "
+            "the undamped body-bogie longitudinal mode, Table 1 has no traction-rod damping) "
+            f"and averages {leaves_dc['mean_effort'] / 1e3:.0f} kN, "
+            "below the resistance: the train stays. Sanding (`simulate(sanding=True)`) has no "
+            "leaf variant yet (no measured sanded-leaf level is public).")
+    out.append(
+        "- **Wear at low speed: the paper's law and T-gamma disagree by two orders of "
+        "magnitude.** The paper's k0 x index is a rate per second calibrated while running; "
+        "at a start the contact moves only V dt along the rail, which the T-gamma rate counts "
+        "(floored at the creep law's 1 m/s, so a spinning wheel wears the rail it stands on). "
+        "Both are shown; the T-gamma figure is the physically scaled one at low speed.")
+    return out
+
+
 def write_report(out, with_map: bool = False, drives=DRIVES) -> Path:
     """Run the starts (and the map with ``with_map``, else reuse ``out/map.json``) and write
     ``out/start_report.md`` with its figures."""
@@ -170,7 +232,8 @@ def write_report(out, with_map: bool = False, drives=DRIVES) -> Path:
              f"![speed and effort](start_speed_effort.png)", "",
              "| scenario | drive | reaches 20 km/h | time [s] | distance [m] | peak effort [kN] "
              "| mean effort [kN] | of the 600 kN rating | mean creep per axle [%] | worn rail "
-             "mass per axle [g] |", "|---|---|---|---|---|---|---|---|---|---|"]
+             "mass per axle, paper k0 [g] | the same, T-gamma [g] |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         reached = "yes" if r["reached"] else f"no: {r['final_speed'] * 3.6:.2f} km/h"
         lines.append(
@@ -178,8 +241,11 @@ def write_report(out, with_map: bool = False, drives=DRIVES) -> Path:
             f"{r['distance']:.1f} | {r['peak_effort'] / 1e3:.0f} | {r['mean_effort'] / 1e3:.0f} "
             f"| {r['mean_effort'] / starting:.2f} | "
             + ", ".join(f"{100 * c:.2f}" for c in r["creep_mean"]) + " | "
-            + ", ".join(f"{1e3 * m:.1f}" for m in r["wear_mass"]) + " |")
-    lines += ["", "Solver wall time per run: " + ", ".join(
+            + ", ".join(f"{1e3 * m:.1f}" for m in r["wear_mass"]) + " | "
+            + ", ".join(f"{1e3 * m:.1f}" for m in r["wear_mass_t_gamma"]) + " |")
+    lines += ["", "## Findings", ""] + findings(rows)
+    lines += ["", "Solver wall time per run (two runs at a time on 2 cores; the real-time factor "
+              "alone is in `benchmarks/bench_start.py`): " + ", ".join(
         f"{r['scenario']} {r['drive']} {r['wall']:.1f} s ({r['wall'] / r['time']:.3f} of real "
         "time)" for r in rows) + ".", ""]
     if cells is not None:

@@ -14,9 +14,9 @@ from exuloco.scenario import (KMH, GradeChange, NotchChange, Scenario, TimeSched
 
 P = LocomotiveParameters()
 R, J = P.wheel_radius, P.wheelset_spin_inertia
-#: a "brake": a Davis constant part far above any traction, regularised over 0.1 mm/s, holds the
-#: train within |v| <= 1e-4 x F / a of rest
-BRAKE = TrainResistance(a=1e7, standstill_speed=1e-4, source="test: held train")
+#: a "brake": a Davis constant part far above any traction, regularised over 1 cm/s, holds the
+#: train within |v| <= 1e-2 x F / a of rest
+BRAKE = TrainResistance(a=1e7, standstill_speed=1e-2, source="test: held train")
 
 
 def _axle_force(N, w, v_reg, cond="dry"):
@@ -130,6 +130,14 @@ def test_a_train_on_a_grade_rolls_back_at_g_sin_theta_less_its_resistance():
     assert accel == pytest.approx(expected, rel=5e-3)
 
 
+def test_a_too_sharp_standstill_regularisation_is_refused_before_the_run():
+    m = build_locomotive(P, "dry", 0.0, 0.0, load_force=0.0,
+                         resistance=TrainResistance(a=1e7, standstill_speed=1e-4))
+    with pytest.raises(ValueError, match=r"standstill_speed = 0.0001 m/s is too small for "
+                       r"step = 0.001 s: .* so v_s >= 0.00222"):
+        run(m, 0.1, 1e-3)
+
+
 def test_coasting_decelerates_by_the_davis_resistance():
     res = TrainResistance(a=45e3, b=745.0, c=62.2)
     v0 = 45 * KMH
@@ -172,3 +180,13 @@ def test_the_start_preset_begins_capped_not_refused():
     assert r["vehicle_speed"][0] == 0.0 and r["vehicle_speed"][-1] > 0.1
     assert r["tangential_force"][0].sum() > 400e3
     assert np.abs(r["creep"]).max() < 0.1
+
+
+def test_the_contact_law_and_every_controller_share_one_creep_floor():
+    """One regularisation speed for the creep the rail sees and the creep the controllers
+    measure (docs/CONTACT.md "Standstill": different floors made the start hunt)."""
+    from drives import CreepControllerParameters
+    from drives.adhesion_control import CONTROLLERS, make_controller
+    assert CreepControllerParameters().speed_floor == DEFAULT_MIN_SPEED
+    for name in CONTROLLERS:
+        assert make_controller(name).params.speed_floor == DEFAULT_MIN_SPEED, name
