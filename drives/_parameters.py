@@ -46,16 +46,21 @@ def range_text(meta: dict) -> str:
     return f"{left}{'-inf' if low is None else low}, {'inf' if high is None else high}{right}"
 
 
+class FieldError(ValueError, TypeError):
+    """A field that is not a number, or not a field: a ValueError naming it (the project's
+    error contract), and a TypeError as Python would raise it."""
+
+
 def validate_fields(obj: Any) -> None:
     """Raise ValueError naming the first field outside its declared range (NaN never passes);
-    TypeError for a field that is not a number."""
+    ``FieldError`` (a ValueError and a TypeError) for a field that is not a number."""
     for f in dataclasses.fields(obj):
         meta = f.metadata
         if "unit" not in meta:
             continue
         value = getattr(obj, f.name)
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise TypeError(f"{type(obj).__name__}.{f.name} must be a number, got {value!r}")
+            raise FieldError(f"{type(obj).__name__}.{f.name} must be a number, got {value!r}")
         low, high = meta["low"], meta["high"]
         bad = math.isnan(value)
         if low is not None:
@@ -80,7 +85,7 @@ def checked_replace(obj: Any, **changes) -> Any:
     for key in changes:
         if key not in names:
             close = difflib.get_close_matches(key, names, n=3)
-            raise TypeError(f"{type(obj).__name__} has no field {key!r}"
+            raise FieldError(f"{type(obj).__name__} has no field {key!r}"
                             + (f"; did you mean {', '.join(close)}?" if close else ""))
     return dataclasses.replace(obj, **changes)
 

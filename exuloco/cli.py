@@ -195,9 +195,16 @@ def _sweep(args) -> int:
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error (exit 2): the usage is one ``--help`` away."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="exuloco", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser = _Parser(prog="exuloco", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     curves = sub.add_parser("contact-curves", help="plot Polach adhesion curves (PNG)")
     curves.add_argument("--out", type=Path, required=True, help="output folder")
     curves.add_argument("--params", default="gt46ace", help="parameter set name")

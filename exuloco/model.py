@@ -305,6 +305,8 @@ class LocomotiveModel:
     _torque_func: Callable | None = field(default=None, repr=False)
     _state_c: tuple = field(init=False, repr=False)  # constants of the state formula
     _static: bool = field(default=False, repr=False)  # torque held (the start is being solved)
+    _record_every: int = field(default=1, repr=False)  # keep every n-th step (``run``)
+    _inverse_step: float = field(default=1.0, repr=False)
 
     def __post_init__(self) -> None:
         p, lay = self.params, self.layout
@@ -654,7 +656,7 @@ def _install_prestep(model: LocomotiveModel) -> None:
     torque_func = model._torque_func
     motor = [var[i]["T"] for i in range(N_AXLES)]
     reaction = var["reaction"]
-    last = {"friction": None, "torque": None}
+    last = {"friction": None, "torque": None, "state": None}
     rng = range(N_AXLES)
     model._record = None  # type: ignore[attr-defined]
     stop_speed = model.stop_speed if model.stop_speed is not None else math.inf
@@ -708,10 +710,17 @@ def _install_prestep(model: LocomotiveModel) -> None:
             grade_vars[1].SetValue(f_train)
         rec = model._record
         if rec is not None:
-            rec.append((t, q, v, last["torque"]))
+            if model._record_every == 1:
+                rec.append((t, q, v, last["torque"]))
+            else:  # every n-th step, with the previous step's state (the force's lagged load)
+                if round(t * model._inverse_step) % model._record_every == 1:
+                    rec.append((t, q, v, last["torque"], last["state"]))
+                last["state"] = (q, v)
         return speed < stop_speed  # False ends the run after this step
 
     model._prestep = prestep
+    model._prestep_state = lambda: last["state"]  # type: ignore[attr-defined]
+    model._last_torque = lambda: last["torque"]  # type: ignore[attr-defined]
     model._apply_torque = apply_torque  # type: ignore[attr-defined]
     model._apply_friction = apply_friction  # type: ignore[attr-defined]
     mbs.SetPreStepUserFunction(prestep)
@@ -1083,7 +1092,7 @@ def _quasi_static(model, V0, torque, q, v, tol=1e-9, max_iter=30, warm=None):
 # run
 # --------------------------------------------------------------------------------------------
 def run(model: LocomotiveModel, end_time: float, step: float = 1e-3, *,
-        spectral_radius: float | None = None) -> dict:
+        spectral_radius: float | None = None, record_every: int = 1) -> dict:
     """Integrate the model from its initial state (generalized-alpha, tuned Newton).
 
     Returns a dict of numpy arrays, one row per step (t = 0 and t = end_time included), axles 1-6
@@ -1097,9 +1106,15 @@ def run(model: LocomotiveModel, end_time: float, step: float = 1e-3, *,
 
     The state is recorded in the pre-step function (which fetches it anyway) rather than with
     Exudyn sensors: 45 sensors cost about 25 us per step, more than the pre-step itself.
+    ``record_every`` = n keeps every n-th step (and the last): the memory of a long run then
+    grows with end_time / (n step), the stored series, not with the steps integrated.
     Can be called once per model. Raises ModelDivergence naming the time and quantity on solver
     failure or NaN.
     """
+    if isinstance(record_every, bool) or not isinstance(record_every, int) or record_every < 1:
+        raise ValueError(f"record_every must be an integer >= 1, got {record_every!r}")
+    model._record_every = record_every  # type: ignore[attr-defined]
+    model._inverse_step = 1.0 / step  # type: ignore[attr-defined]
     if not (end_time > 0 and step > 0 and end_time >= step):
         raise ValueError(f"need end_time >= step > 0, got end_time={end_time!r}, step={step!r}")
     mbs = model.mbs
@@ -1138,9 +1153,12 @@ def run(model: LocomotiveModel, end_time: float, step: float = 1e-3, *,
         model._record = None  # type: ignore[attr-defined]
     wall = _time.perf_counter() - t0
     # the pre-step function is called with the time at the end of the step it starts
-    record = [(r[0] - step, r[1], r[2], r[3]) for r in record]
-    record.append((sd.GetTime(), sd.GetODE2Coordinates().tolist(),
-                   sd.GetODE2Coordinates_t().tolist(), record[-1][3] if record else None))
+    record = [(r[0] - step,) + tuple(r[1:]) for r in record]
+    final = (sd.GetTime(), sd.GetODE2Coordinates().tolist(), sd.GetODE2Coordinates_t().tolist(),
+             model._last_torque() if record else None)
+    if record_every > 1:
+        final += (model._prestep_state(),)
+    record.append(final)
     out = _results(model, record)
     out["wall_time"] = wall
     return out
@@ -1166,8 +1184,16 @@ def _results(model, record) -> dict:
     slip = R * omega - vc
     V = np.maximum(np.abs(v[:, 0]), model.min_speed)
     # as applied: normal force and speed of the previous step (pre-step values)
-    N_lag = np.vstack([N[:1], N[:-1]])
-    V_lag = np.concatenate([V[:1], V[:-1]])
+    if len(record[0]) > 4:  # decimated: each row carries the previous step's state
+        prev = [r[4] if r[4] is not None else (r[1], r[2]) for r in record]
+        qp = np.array([state[0] for state in prev])[keep]
+        vp = np.array([state[1] for state in prev])[keep]
+        N_lag = np.maximum(0.0, model.initial["contact_preload"]
+                           - p.contact_stiffness * qp[:, WHEEL_Z] - p.rail_damping * vp[:, WHEEL_Z])
+        V_lag = np.maximum(np.abs(vp[:, 0]), model.min_speed)
+    else:
+        N_lag = np.vstack([N[:1], N[:-1]])
+        V_lag = np.concatenate([V[:1], V[:-1]])
     Q = np.maximum(0.5 * N_lag, 5e-4)
     Q_ref, C_ref = model.creep_stiffness_ref
     C = creep_stiffness(Q, Q_ref, C_ref)

@@ -136,7 +136,9 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
                           integrator, slip_control, drive_params, controller_params,
                           weight_transfer, sanding, notch_changes=sc.notch_changes)
 
-    record: list = []
+    record: list = []  # one row per output_step (memory: duration / output_step rows)
+    inverse_step = 1.0 / step
+    latest: list = [None]
     failure: list = []
     interrupted: list = []
     report = {"next": 0.0}
@@ -150,8 +152,12 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
                 raise SimulationDiverged(
                     f"creep on axle {axle + 1} = {float(state.creep[axle]):.4g} (limit {max_creep}) at "
                     f"t = {chain.t:.6g} s: the run diverged")
-            record.append((chain.t, chain.x.copy(), chain.request, chain.command.copy(),
-                           chain.cut.copy(), chain.sanded.copy()))
+            if every == 1 or round(chain.t * inverse_step) % every == 0:
+                record.append((chain.t, chain.x.copy(), chain.request, chain.command.copy(),
+                               chain.cut.copy(), chain.sanded.copy()))
+            else:  # the step start's state, kept for the final row (advance replaces them)
+                latest[0] = (chain.t, chain.x, chain.request, chain.command, chain.cut,
+                             chain.sanded)
             torque = chain.advance(t, state.speed, state.angular_speed)
         except (SimulationDiverged, FloatingPointError) as err:
             failure.append(SimulationDiverged(str(err)))
@@ -211,7 +217,7 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
     model._apply_torque(chain.torque)
     t0 = _time.perf_counter()
     try:
-        out = run(model, sc.duration, step)
+        out = run(model, sc.duration, step, record_every=every)
     except ModelDivergence as err:
         if interrupted:
             raise KeyboardInterrupt from None
@@ -219,9 +225,11 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
             raise failure[-1] from None
         raise SimulationDiverged(str(err)) from None
     wall = _time.perf_counter() - t0
+    if latest[0] is not None and (not record or latest[0][0] > record[-1][0]):
+        record.append(tuple(np.copy(x) if isinstance(x, np.ndarray) else x for x in latest[0]))
     if progress is not None:
         progress(sc.duration, sc.duration)
-    series = _series(out, record, chain, every, origin, p)
+    series = _series(out, record, chain, 1, origin, p)  # recorded at output_step already
     return Results(series.pop("t"), series, sc, drive=chain.kind, fidelity=fidelity, params=p,
                    wall_time=wall, slip_control=chain.slip_control,
                    drive_params=dict(drive_params or {}), controller=chain.controller.name,

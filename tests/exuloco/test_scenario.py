@@ -22,6 +22,10 @@ def test_track_schedule_each_wheel_meets_the_patch_where_it_is():
 
 def test_presets_and_phases():
     for name, preset in PRESETS.items():
+        if name.startswith("start-"):  # from standstill to 20 km/h, notch 8
+            assert preset.initial_speed == 0.0 and preset.stop_speed == pytest.approx(20 / 3.6)
+            assert preset.notch == 8 and preset.resistance is not None
+            continue
         assert preset.initial_speed == pytest.approx(12.5)
         assert preset.duration == 50.0 and preset.notch == 8
         assert all(p.t_start >= preset.settling_time for p in preset.phases)
