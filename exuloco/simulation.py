@@ -159,15 +159,15 @@ def simulate(scenario: Scenario | str, drive: str = "dc", params: LocomotivePara
                 latest[0] = (chain.t, chain.x, chain.request, chain.command, chain.cut,
                              chain.sanded)
             torque = chain.advance(t, state.speed, state.angular_speed)
+            if progress is not None and t >= report["next"]:
+                progress(t, sc.duration)
+                report["next"] = t + 0.5
         except (SimulationDiverged, FloatingPointError) as err:
             failure.append(SimulationDiverged(str(err)))
             raise failure[-1]
         except KeyboardInterrupt:  # Exudyn turns it into a solver error: kept, re-raised below
             interrupted.append(True)
             raise
-        if progress is not None and t >= report["next"]:
-            progress(t, sc.duration)
-            report["next"] = t + 0.5
         return torque
 
     chain.start(sc.initial_speed, np.full(AXLES, sc.initial_speed / p.wheel_radius))

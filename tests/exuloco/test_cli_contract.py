@@ -104,3 +104,24 @@ def test_a_nan_names_time_axle_and_quantity(tmp_path, monkeypatch, capsys):
     assert line.startswith("exuloco simulate: simulation failed: non-finite drive state ")
     assert "on axle 3 at t = 0.1" in line
     assert not out.exists()
+
+
+def test_ctrl_c_inside_the_solver_reaches_the_python_caller_as_keyboardinterrupt():
+    """Exudyn turns an exception in a user function into a solver error; ``simulate`` keeps a
+    KeyboardInterrupt raised in its hook (here from the progress callback) and re-raises it,
+    so a notebook's Ctrl-C is not reported as a diverged run."""
+    import pytest
+    from exuloco import simulate
+    from exuloco.scenario import Scenario
+
+    calls = []
+
+    def progress(t, duration):  # called from the hook inside the solver every 0.5 s
+        calls.append(t)
+        if 0.4 < t < duration:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        simulate(Scenario("ctrl-c", duration=2.0, settling_time=0.0), drive="dc",
+                 progress=progress)
+    assert 0.4 < calls[-1] < 1.0  # raised in the solver's hook, not after the run
