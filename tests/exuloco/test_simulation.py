@@ -34,15 +34,17 @@ def momentum(r):
 
 def assert_momentum_balance(r):
     """Impulse of (sum of tangential forces - load force) equals the change of momentum, to
-    1 % of the gross impulse, dry (0.6-1 s) and wet (1.2-3.8 s)."""
+    1 % of that net impulse, dry (0.6-1 s) and wet (1.2-3.8 s). Measured for the four circuits:
+    0.15-0.34 % of the net (0.014-0.026 % of the gross impulse, the looser measure this test
+    used before); the remainder is the 2 ms sampling of the stored motions."""
     force = r["tangential_force"].sum(axis=1) - PRESET_LOAD_FORCE
     for t0, t1 in ((0.6, 1.0), (1.2, 3.8)):
         m = r.window(t0, t1)
         impulse = np.trapezoid(force[m], r.t[m])
         P = momentum(r)[m]
         change = P[-1] - P[0]
-        scale = np.trapezoid(np.abs(r["tangential_force"].sum(axis=1)[m]), r.t[m])
-        assert abs(impulse - change) < 0.01 * scale, (t0, impulse, change)
+        assert abs(impulse) > 5e3  # a net impulse to check (about 9 and 40 kN s)
+        assert abs(impulse - change) < 0.01 * abs(impulse), (t0, impulse, change)
 
 
 def test_momentum_balance(wet_dc):
