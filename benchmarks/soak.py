@@ -92,10 +92,11 @@ def main(argv=None) -> None:
     y = np.array([r["peak_rss_mb"] for r in dc])
     slope, intercept = np.polyfit(x, y, 1)
     lines += ["", f"Peak resident memory against the stored rows (DC runs): {intercept:.0f} MB "
-              f"+ {slope * 1e3:.2f} kB per stored row ({slope * 1e3 / 1.0:.2f} kB/row: the "
-              "series of about 70 quantities, most per axle, plus the run's per-row record). "
-              "It grows with duration / output_step, the stored series, not with the "
-              "integration steps: a run records only every output step.", ""]
+              f"+ {slope * 1e3:.2f} kB per stored row (the series of about 70 quantities, most "
+              "per axle, the run's per-row record of both states and the copies made while "
+              "the series are assembled). It grows with duration / output_step, the stored "
+              "series, not with the integration steps: a run records only every output step "
+              "(0.05 s here, 25 steps).", ""]
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
