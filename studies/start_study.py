@@ -7,9 +7,9 @@ effort against the 600 kN starting rating, and the creep and worn rail mass per 
 start is in equilibrium: an axle whose share of the request its adhesion cannot hold begins
 with the adhesion controller's cut (``exuloco.simulation``), so nothing is refused.
 
-The speed-range map (``--map``; about 2-3 minutes on 2 cores, kept in ``map.json`` beside
+The speed-range map (``--map``; about 4-6 minutes on 2 cores, kept in ``map.json`` beside
 the report and reused) runs every library condition at every notch from 0 to 115 km/h for
-1 s each and records whether the run stays finite within the creep limit.
+3 s each and records whether the run stays finite within the creep limit.
 
 ``python -m studies.start_study --out DIR [--map]`` or ``exuloco study start --out DIR``.
 
@@ -42,7 +42,7 @@ TARGET_KMH = 20.0
 #: the speed map's grid: km/h and notches, every library condition (not the sanded variants)
 MAP_SPEEDS_KMH = (0.0, 5.0, 10.0, 20.0, 45.0, 80.0, 115.0)
 MAP_NOTCHES = tuple(range(9))
-MAP_DURATION = 1.0
+MAP_DURATION = 3.0
 
 
 def run_start(name: str, drive: str) -> dict:
@@ -273,7 +273,7 @@ def write_report(out, with_map: bool = False, drives=DRIVES) -> Path:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, required=True)
-    parser.add_argument("--map", action="store_true", help="compute the speed map (2-3 min)")
+    parser.add_argument("--map", action="store_true", help="compute the speed map (4-6 min)")
     args = parser.parse_args(argv)
     print(write_report(args.out, args.map))
     return 0
