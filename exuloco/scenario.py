@@ -181,12 +181,15 @@ class Scenario:
                                  "change")
             previous = c.time
         object.__setattr__(self, "notch_changes", changes)
-        for name in ("load_force", "load_mass"):
+        for name, high, unit in (("load_force", 1e7, "N"), ("load_mass", 1e8, "kg")):
             value = getattr(self, name)
             if value is not None:
                 _check_finite(f"Scenario.{name}", value)
                 if value < 0:
                     raise ValueError(f"Scenario.{name} = {value} must be >= 0")
+                if value > high:  # 10 MN: 8 x the locomotive's weight; 100,000 t of train
+                    raise ValueError(f"Scenario.{name} = {value!r} {unit} is outside the "
+                                     f"allowed range [0, {high:g}]")
         if self.load_mass is not None and self.load_mass == 0:
             raise ValueError("Scenario.load_mass = 0 must be > 0 kg (a train of its own mass)")
         if isinstance(self.resistance, dict):

@@ -65,13 +65,39 @@ def test_bad_input_names_the_argument(field, kwargs):
         hertz_patch(**args)
 
 
-def test_kalker_table_nodes_reproduced():
+# Kalker's creepage coefficients at table nodes, typed here from the published table (J. J.
+# Kalker, thesis, Delft 1967; as printed in K. L. Johnson, Contact Mechanics, 1985, ch. 8,
+# and in Polach, Wear 258 (2005)), not read from contact.kalker: (g, a < b?) -> rows of
+# (c11, c22) at nu = 0, 0.25, 0.5. g = a/b for a < b, b/a for a > b.
+KALKER_1967 = {
+    (0.1, True): ((2.51, 3.31, 4.85), (2.51, 2.52, 2.53)),
+    (0.5, True): ((2.88, 3.62, 4.83), (2.88, 3.01, 3.14)),
+    (1.0, True): ((3.40, 4.12, 5.20), (3.40, 3.67, 3.98)),
+    (0.5, False): ((4.37, 5.10, 6.11), (4.37, 4.90, 5.56)),
+    (0.1, False): ((10.7, 11.7, 12.9), (10.7, 12.8, 16.0)),
+}
+
+
+@pytest.mark.parametrize("g, a_less_b", list(KALKER_1967))
+def test_kalker_coefficients_are_the_published_table(g, a_less_b):
+    c11, c22 = KALKER_1967[(g, a_less_b)]
+    ratio = g if a_less_b else 1 / g
+    for nu, e11, e22 in zip((0.0, 0.25, 0.5), c11, c22):
+        assert float(kalker_c11(ratio, nu)) == pytest.approx(e11, abs=1e-12)
+        assert float(kalker_c22(ratio, nu)) == pytest.approx(e22, abs=1e-12)
+
+
+def test_kalker_interpolation_reproduces_every_node_bilinearly():
+    """Between the published nodes the lookup is bilinear in g and nu (the module's stated
+    rule): at a node it returns that node, and at the midpoint of four nodes their mean."""
     for i, g in enumerate(G_NODES):
         for j, nu in enumerate(NU_NODES):
             assert float(kalker_c11(g, nu)) == pytest.approx(C11_A_LESS_B[i, j], abs=1e-12)
-            assert float(kalker_c11(1 / g, nu)) == pytest.approx(C11_A_GREATER_B[i, j], abs=1e-12)
-            assert float(kalker_c22(g, nu)) == pytest.approx(C22_A_LESS_B[i, j], abs=1e-12)
             assert float(kalker_c22(1 / g, nu)) == pytest.approx(C22_A_GREATER_B[i, j], abs=1e-12)
+    corners = [KALKER_1967[(0.5, True)][0][k] for k in (0, 1)]
+    below = [float(kalker_c11(0.4, nu)) for nu in (0.0, 0.25)]   # g = 0.4 nodes
+    mid = float(kalker_c11(0.45, 0.125))
+    assert mid == pytest.approx((sum(corners) + sum(below)) / 4, abs=1e-12)
 
 
 def test_kalker_interpolation_is_between_nodes_and_continuous_at_one():

@@ -19,14 +19,17 @@ def test_slope_at_zero_creep_is_kalker_linear_theory_reduced(name):
     s = 1e-9
     slope = float(polach_force(Q, s, 12.5, cond, PATCH)) / s
     expected = (cond.kA + cond.kS) / 2 * PATCH.shear_modulus * PATCH.a * PATCH.b * PATCH.c11
-    assert slope == pytest.approx(expected, rel=1e-6)
+    # the cubic terms at eps ~ 2e-7 and round-off: measured 3.7e-13, was 1e-6
+    assert slope == pytest.approx(expected, rel=1e-10)
 
 
 def test_full_kalker_slope_when_reduction_factors_are_one():
     cond = FrictionCondition("kalker", 1.0, 1.0, 0.5, 1.0, 0.0)
     s = 1e-10
     force = float(polach_force(Q, s, 20.0, cond, PATCH))
-    assert force / s == pytest.approx(PATCH.shear_modulus * PATCH.a * PATCH.b * PATCH.c11, rel=1e-6)
+    # measured 2.2e-16 (was 1e-6)
+    assert force / s == pytest.approx(PATCH.shear_modulus * PATCH.a * PATCH.b * PATCH.c11,
+                                      rel=1e-13)
 
 
 @pytest.mark.parametrize("name", list(CONDITIONS))

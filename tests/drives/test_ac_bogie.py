@@ -36,7 +36,8 @@ def test_a_bogie_at_equal_speeds_follows_the_per_axle_drive():
     for k in range(30):
         x, torque = c.step(k * 1e-3, x, np.full(6, 3500.0), np.full(6, SPEED), 1e-3)
         xa, single = compiled.step(drive, k * 1e-3, xa, u, 1e-3, 1, "rk4")
-        assert np.allclose(torque, single[0], rtol=1e-6, atol=1e-6)
+        # the same loops, scaled: measured 1.3e-15 relative (was rtol 1e-6)
+        assert np.allclose(torque, single[0], rtol=1e-13, atol=0.0)
 
 
 def test_diameter_mismatch_splits_the_torque_as_mismatch_over_slip():
@@ -52,7 +53,8 @@ def test_diameter_mismatch_splits_the_torque_as_mismatch_over_slip():
     x, torque = _settle(c, x, np.full(6, 3557.0), speeds, 6.0)
     imbalance = (torque[1] - torque[0]) / torque[:3].mean()
     assert imbalance == pytest.approx(mismatch / slip, rel=0.10)
-    assert np.allclose(torque[3:], 3557.0, rtol=1e-6)   # the other bogie does not see it
+    # the other bogie does not see it: measured 5.5e-14 (was rtol 1e-6)
+    assert np.allclose(torque[3:], 3557.0, rtol=1e-11, atol=0.0)
 
 
 def test_a_slipping_axle_loses_torque_by_itself_and_the_others_take_it():
@@ -82,3 +84,37 @@ def test_inverter_trips_on_the_sum_of_its_motors_currents():
         c.protect(0.5, x)
     with pytest.raises(ValueError, match="speed_reference"):
         BogieInverterCircuit(speed_reference="max")
+
+
+def test_min_speed_reference_runs_the_bogie_controller_on_its_slowest_axle():
+    """speed_reference='min' (the conventional choice, module docstring): the bogie's
+    controller sees the slowest of its three motor speeds. Its state derivatives (the kernel)
+    are those of a 'mean' controller whose three motors all run at that slowest speed, and
+    its frame speed is p x that speed plus the slip frequency; the recorded stator frequency
+    (numpy path, ``series``) is that frame speed / 2 pi."""
+    from drives.ac_bogie import MOTORS_PER_BOGIE, bogie_rates
+    lowest, mean = BogieInverterCircuit(speed_reference="min"), BogieInverterCircuit()
+    speeds = np.array([131.0, 129.5, 130.2, 120.0, 121.5, 119.0])
+    commands = np.full(6, 3557.0)
+    x = lowest.initial_state(commands, speeds)
+    block = 4 * MOTORS_PER_BOGIE + 5
+
+    def rates(circuit, motor_speeds):
+        dx, torque = np.empty(len(x)), np.empty(6)
+        bogie_rates(0.0, x, circuit.hold(commands, motor_speeds).copy(), circuit.constants, dx,
+                    torque)
+        return dx
+
+    dx_min = rates(lowest, speeds)
+    slowest = np.repeat([speeds[:3].min(), speeds[3:].min()], 3)
+    dx_ref = rates(mean, slowest)
+    dx_mean = rates(mean, speeds)
+    freq = lowest.series(x[None], speeds[None], commands[None])["stator_frequency"][0]
+    for b in range(2):
+        ctl = slice(b * block + 4 * MOTORS_PER_BOGIE, (b + 1) * block)
+        assert np.allclose(dx_min[ctl], dx_ref[ctl], rtol=1e-14, atol=1e-12)
+        w_e = dx_min[ctl][2]
+        group = speeds[3 * b:3 * b + 3]
+        assert w_e - dx_mean[ctl][2] == pytest.approx(
+            lowest.motor.params.pole_pairs * (group.min() - group.mean()), rel=1e-9)
+        assert np.allclose(freq[3 * b:3 * b + 3], w_e / (2 * np.pi), rtol=1e-12)

@@ -46,7 +46,7 @@ def test_torque_step_is_first_order_and_settles_in_a_few_ms():
 def test_steady_torque_equals_reference_over_rotor_time_constants():
     drive = ACDrive()
     t, y, _ = _averaged_step(drive, 1000.0, 3000.0, 80.0, 3.0)  # 2.5 rotor time constants
-    assert y[-1, 0] == pytest.approx(3000.0, rel=1e-4)
+    assert y[-1, 0] == pytest.approx(3000.0, rel=1e-12)  # measured 3.4e-15, was 1e-4
 
 
 def test_rated_speed_step_respects_voltage_limit():

@@ -227,3 +227,25 @@ def test_fuzzy_rule_table_is_odd_and_its_output_is_zero_at_rest():
     assert mamdani(0.0, 0.0, FUZZY_RULES) == pytest.approx(0.0, abs=1e-12)
     assert mamdani(0.6, 0.1, FUZZY_RULES) == pytest.approx(-mamdani(-0.6, -0.1, FUZZY_RULES))
     assert mamdani(1.0, 1.0, FUZZY_RULES) > 0.6 and mamdani(-1.0, -1.0, FUZZY_RULES) < -0.6
+
+
+def test_pi_back_calculation_relaxes_with_the_tracking_time_kp_over_ki():
+    """The set-point PI's anti-windup (module docstring: 'the integrator follows the clipped
+    output with the tracking time kp/ki'): with the output clipped, dI/dt = ki e + (f - kp e
+    - I)/T_t and T_t = kp/ki cancel the error terms, so the integrator relaxes to the clip
+    value exactly as I_k = f + (I_0 - f)(1 - dt/T_t)^k (forward Euler per sample), whatever
+    the error: above the set point to f = 0 (a full cut), below it back to f = 1."""
+    law = make_controller("pi")
+    p = law.params
+    tracking = p.proportional_gain / p.integral_gain          # 0.1 s
+    for creep, clip, start in ((0.2, 0.0, 1.0), (0.0, 1.0, 0.5)):
+        law.reset(1)
+        law.state[1, 0] = start
+        k = np.arange(1, 301)
+        integrals = []
+        for _ in k:
+            law.samples(1, DT, np.array([creep]), 1000.0, 1000.0, 1e12)
+            integrals.append(law.state[1, 0])
+            assert law.cut[0] == 1.0 - clip        # the output stays on the clip
+        expected = clip + (start - clip) * (1 - DT / tracking) ** k
+        assert np.allclose(integrals, expected, rtol=1e-12, atol=1e-14)

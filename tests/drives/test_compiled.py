@@ -42,7 +42,7 @@ def test_compiled_step_settles_dc_drive_to_the_reference():
     u = np.vstack([np.full(3, 4000.0), speeds, np.full(3, drive.nominal_dc_link_voltage)])
     for _ in range(200):
         x, torque = compiled.step(drive, 0.0, x, u, 1e-3, 1, "rk4")
-    assert np.allclose(torque, 4000.0, rtol=1e-6)
+    assert np.allclose(torque, 4000.0, rtol=1e-9, atol=0.0)  # measured 9.7e-12, was 1e-6
 
 
 def test_compiled_step_refuses_bad_arguments():

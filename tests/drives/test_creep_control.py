@@ -115,3 +115,59 @@ def test_bounded_slip_cycle_on_a_falling_curve():
 def test_bad_parameters_raise(field, value):
     with pytest.raises(ValueError, match=field):
         CreepControllerParameters(**{field: value})
+
+
+# --- the slide direction: creep below -threshold (braking, or a wheel dragged slower) ----------
+# The law acts on |creep| by design (drives/creep_control.py: e = |creep| - threshold), so a
+# slide is cut exactly as a slip of the same size; the cut scales the request, so under a
+# braking (negative) request it lowers the braking torque towards zero and never reverses it.
+
+def test_slide_beyond_the_threshold_is_cut_as_a_slip_of_the_same_size():
+    slip, slide = CreepController(), CreepController()
+    rng = np.random.default_rng(7)
+    creeps = np.concatenate([np.full(50, 0.06), rng.uniform(0.0, 0.1, 400), np.full(300, 0.01)])
+    for s in creeps:
+        slip.step(DT, s, 20e3)
+        slide.step(DT, -s, 20e3)
+        assert slide.cut == slip.cut and slide.integral == slip.integral
+
+
+def test_braking_request_on_a_slide_is_reduced_towards_zero_and_never_reversed():
+    c = CreepController()
+    p = c.params
+    request = -20e3  # braking torque [N m]
+    out = np.array([c.step(DT, -0.06, request) for _ in range(300)])
+    # P part: a 2 % excess cuts kp x 0.02 = 40 % at once (plus one integral step), as in traction
+    assert out[0] == pytest.approx(request * (1 - p.proportional_gain * 0.02
+                                              - p.integral_gain * 0.02 * DT), rel=1e-12)
+    assert np.all(np.diff(out) >= 0)          # the braking torque only shrinks ...
+    assert np.all(out <= 0.0)                 # ... and never turns into traction
+    assert out[-1] == 0.0                     # a sustained slide removes it
+    # adhesion back (|creep| below the threshold): restored at restore_rate, in braking too
+    back = np.array([c.step(DT, -0.01, request) for _ in range(6000)])
+    rate = np.diff(np.concatenate([[out[-1]], back])) / DT
+    moving = np.abs(rate) > 1.0  # N m/s: the restoring samples (the last one is partial)
+    assert np.allclose(rate[moving][:-1], p.restore_rate * request, rtol=1e-6)
+    assert np.count_nonzero(back > request) * DT == pytest.approx(1 / p.restore_rate, abs=2 * DT)
+    assert back[-1] == pytest.approx(request)
+
+
+def _mu_odd(s):
+    """The rising wet curve made odd in creep (the friction opposes the slip either way)."""
+    return np.sign(s) * _mu_rising(np.abs(s))
+
+
+def test_holds_the_slide_at_minus_the_threshold_when_braking_exceeds_adhesion():
+    """The braking mirror of test_holds_creep_at_threshold_when_adhesion_is_short: a braking
+    request beyond the adhesion locks the wheel without control; with it the slide is held
+    at -4 % creep and the braking torque is the adhesion there."""
+    s = np.linspace(1e-3, 0.2, 2000)
+    request = -1.6 * RADIUS * LOAD * _mu_rising(s).max()
+    free, _ = _wheelset(None, _mu_odd, request)
+    assert free[-1] < -0.3  # runaway slide without control
+    s, torque = _wheelset(CreepController(), _mu_odd, request)
+    late = s[-3000:]
+    assert np.all(np.abs(late + 0.04) < 1e-3)
+    assert np.min(s) > -0.06
+    assert np.all(torque <= 0.0)
+    assert np.mean(torque[-3000:]) == pytest.approx(-RADIUS * LOAD * _mu_rising(0.04), rel=1e-3)

@@ -30,9 +30,11 @@ def test_current_step_is_first_order_with_design_time_constant():
     current = y[:, 1]
     # design: Ia/Ia_ref = wc / (s + wc)
     expected = i1 + (i0 - i1) * np.exp(-WC * t)
-    assert np.max(np.abs(current - expected)) < 0.01 * (i1 - i0)
+    # the loop is exactly first order (pole-zero cancellation): measured 4.0e-11 of the step
+    # (LSODA at rtol 1e-10), was 1 %
+    assert np.max(np.abs(current - expected)) < 1e-8 * (i1 - i0)
     t63 = np.interp(i0 + (1 - math.exp(-1)) * (i1 - i0), current, t)
-    assert t63 == pytest.approx(1 / WC, rel=0.02)
+    assert t63 == pytest.approx(1 / WC, rel=1e-8)  # measured 4.8e-11, was 2 %
     # the voltage stayed inside the limit for this step (the design holds unsaturated)
     assert np.all(np.abs(y[:, 2]) < DRIVE.nominal_dc_link_voltage)
 
@@ -41,7 +43,7 @@ def test_closed_loop_bandwidth_from_linearization():
     sys = DRIVE.linearize(M.flux_constant * 500.0, 130.4)
     g = sys[sys.output_labels.index("armature_current"), sys.input_labels.index("torque_reference")]
     g = g * M.flux_constant  # A per A of reference
-    assert float(control.dcgain(g)) == pytest.approx(1.0, rel=1e-4)
+    assert float(control.dcgain(g)) == pytest.approx(1.0, rel=1e-8)  # measured 8e-11, was 1e-4
     assert control.bandwidth(g) == pytest.approx(WC, rel=0.03)
     assert WC / (2 * math.pi) == pytest.approx(20.0)
 
@@ -72,11 +74,13 @@ def test_voltage_limit_respected_and_no_windup_overshoot():
     sat = volts >= vdc - 1e-6
     k = np.argmax(sat)
     dIdt = np.gradient(current, t)[k + 5]
+    # measured 2.3e-6 (the finite difference on the output grid), was 2 %
     assert dIdt == pytest.approx((vdc - M.armature_resistance * current[k + 5]
-                                  - M.flux_constant * speed) / M.armature_inductance, rel=0.02)
-    # anti-windup: reaches the reference without more than 1 % overshoot
-    assert np.max(current) < i1 * 1.01
-    assert current[-1] == pytest.approx(i1, rel=1e-3)
+                                  - M.flux_constant * speed) / M.armature_inductance, rel=2e-4)
+    # anti-windup: reaches the reference without overshoot (measured none: the largest
+    # current is the reference to 2.5e-14; was 'under 1 %') and settles on it
+    assert np.max(current) < i1 * (1 + 1e-11)
+    assert current[-1] == pytest.approx(i1, rel=1e-11)  # measured 2.5e-14, was 1e-3
 
 
 def test_current_reference_clipped_to_max_current():
@@ -99,8 +103,14 @@ def test_rated_point_is_self_consistent():
     assert M.rated_torque >= continuous_torque
     assert M.rated_torque == pytest.approx(continuous_torque, rel=1e-3)
     assert M.rated_power == pytest.approx(rail_power / 6 / 0.98, rel=2e-3)
-    assert M.rated_voltage == pytest.approx(M.armature_resistance * M.rated_current
-                                            + M.flux_constant * M.rated_speed)
+    # the rated voltage by hand, 0.030 ohm x 1655 A + 5.13 V s/rad x 55.72 rad/s = 335.49 V
+    # (the documented 335.5 V), and the armature equation is at rest there (the motor's own
+    # derivative, not the property's formula)
+    assert M.rated_voltage == pytest.approx(0.030 * 1655.0 + 5.13 * 55.72, rel=1e-12)
+    assert M.rated_voltage == pytest.approx(335.5, abs=0.05)
+    from drives import DCMotor
+    assert DCMotor(M).derivatives(0.0, [M.rated_current], [M.rated_voltage, M.rated_speed])[0] \
+        == pytest.approx(0.0, abs=1e-9)
     # the 600 kN starting effort fits the current limit, with the gear loss too
     assert 600e3 / 6 * 0.508 / (90 / 17) / 0.98 / M.flux_constant < M.max_current
     # the fixed field reaches 115 km/h within the nominal converter voltage

@@ -37,9 +37,10 @@ def test_equal_speeds_share_the_current_equally():
     x = c.initial_state(commands, np.full(6, SPEED))
     x, torque = _settle(c, x, commands, np.full(6, SPEED), 0.5)
     currents = c.motor_current(x)
-    assert np.ptp(currents) < 1e-9 * currents.mean()
-    assert np.allclose(torque, 3000.0, rtol=1e-6)
-    assert currents.sum() == pytest.approx(c.current_reference(commands), rel=1e-9)
+    # measured: spread 0, torque and bus current within 1.1e-16 (were 1e-9, 1e-6, 1e-9)
+    assert np.ptp(currents) < 1e-13 * currents.mean()
+    assert np.allclose(torque, 3000.0, rtol=1e-13, atol=0.0)
+    assert currents.sum() == pytest.approx(c.current_reference(commands), rel=1e-13)
 
 
 @pytest.mark.parametrize("faster", [0.01, 0.05, 0.10])
@@ -91,10 +92,10 @@ def test_bus_power_is_the_motors_mechanical_power_and_copper_loss():
     i = c.motor_current(x)
     bus = float(c.bus_voltage(x)) * i.sum()
     motors = float(np.sum(torque * speeds + c.motor.resistance * i ** 2))
-    assert bus == pytest.approx(motors, rel=1e-6)
+    assert bus == pytest.approx(motors, rel=1e-13)  # measured 0 (exact to round-off), was 1e-6
     emf = x[6]
     assert emf * i.sum() - bus == pytest.approx(c.alternator.commutation_resistance
-                                                * i.sum() ** 2, rel=1e-9)
+                                                * i.sum() ** 2, rel=1e-12)  # measured 1e-16
     assert np.max(np.abs(c.derivatives(0.0, x, np.full(6, 3557.0), speeds))) < 1e-3
 
 
@@ -155,3 +156,25 @@ def test_bad_parameters_and_infeasible_points_are_refused():
         MainAlternatorParameters(excitation_time_constant=0.0)
     with pytest.raises(ValueError, match="max_emf"):
         SeriesCircuit().initial_state(np.full(6, 3557.0), np.full(6, 600.0))
+
+
+@pytest.mark.parametrize("current", [1.0, 300.0, 1050.0, 2500.0])
+def test_froehlich_flux_is_odd_so_the_series_torque_does_not_reverse(current):
+    """K(i_f) = K_s i_f/(I_k + |i_f|) is odd (drives/series_motor.py: 'the flux follows the
+    field current'): a series motor whose current reverses reverses its field too, so its
+    torque K(beta i) i keeps its sign and its back-EMF K w reverses (the textbook reason a
+    series motor runs on AC), at any saturation; the closed form by hand."""
+    from drives.series_motor import series_motor
+    p = SeriesMotorParameters()
+    ks, knee, beta = p.saturated_flux_constant, p.saturation_current, p.field_fraction
+    hand = ks * beta * current / (knee + beta * current)
+    assert float(flux_constant(beta * current, ks, knee)) == pytest.approx(hand, rel=1e-14)
+    assert float(flux_constant(-beta * current, ks, knee)) == pytest.approx(-hand, rel=1e-14)
+    forward = series_motor(current, 500.0, SPEED, *p.kernel_constants)
+    backward = series_motor(-current, 500.0, SPEED, *p.kernel_constants)
+    assert backward[1] == pytest.approx(forward[1], rel=1e-14) and forward[1] > 0   # torque
+    assert backward[2] == pytest.approx(-forward[2], rel=1e-14)                     # back-EMF
+    c = SeriesCircuit()
+    x = np.zeros(len(c.state_names))
+    x[:6] = current
+    assert np.allclose(c.torque(-x), c.torque(x), rtol=1e-14)

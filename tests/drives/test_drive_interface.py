@@ -46,7 +46,8 @@ def test_linearize_returns_named_statespace(drive):
     a, b, c = sys.A, sys.B[:, 0], sys.C[0]
     keep = [i for i, n in enumerate(drive.state_names) if n != "field_angle"]
     gain = -c[keep] @ np.linalg.solve(a[np.ix_(keep, keep)], b[keep])
-    assert gain == pytest.approx(1.0, rel=1e-4)
+    # measured 2.4e-11 (DC), 3.6e-10 (AC; central differences of step 1e-6): 5e-8, was 1e-4
+    assert gain == pytest.approx(1.0, rel=5e-8)
 
 
 def test_same_creep_logic_drives_both_drives_with_zero_order_hold():

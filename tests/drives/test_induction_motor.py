@@ -45,40 +45,80 @@ def _settled_torque(slip, frame="synchronous"):
 
 @pytest.mark.parametrize("slip", [0.003, 0.0095, 0.03, 0.0507, 0.15, 0.4, -0.01])
 def test_time_domain_settles_to_equivalent_circuit_torque(slip):
-    # includes the breakdown slip (5.08 %), beyond breakdown (15 %, 40 %) and generating
+    # includes the breakdown slip (5.08 %), beyond breakdown (15 %, 40 %) and generating;
+    # measured agreement 4e-16 ... 2.9e-13 (40 time constants at rtol 1e-10): 1e-10, was 1 %
     expected = float(equivalent_circuit_torque(P, slip))
-    assert _settled_torque(slip) == pytest.approx(expected, rel=0.01)
+    assert _settled_torque(slip) == pytest.approx(expected, rel=1e-10)
 
 
 def test_stationary_frame_gives_the_same_torque():
+    # the last period's mean of the sinusoidal-frame run, measured 5.1e-9: 5e-7, was 1 %
     slip = 0.02
     assert _settled_torque(slip, "stationary") == pytest.approx(
-        float(equivalent_circuit_torque(P, slip)), rel=0.01)
+        float(equivalent_circuit_torque(P, slip)), rel=5e-7)
 
 
-def test_rated_point_matches_documented_figures():
+def _hand_circuit(p, slip, v_line=None, frequency=None):
+    """The per-phase equivalent circuit solved here, independently of ``steady_state``:
+    Z = Rs + j w Lls + (j w Lm) || (Rr/s + j w Llr), rms phasors; the rotor flux linkage from
+    the magnetising and rotor leakage currents, psi_r = Lm I_m - Llr I_r (its loop equation
+    then gives |psi_r| = |I_r| Rr/(|s| w), the form the module uses); powers from V I*."""
+    v = (p.rated_voltage if v_line is None else v_line) / math.sqrt(3)
+    w = 2 * math.pi * (p.rated_frequency if frequency is None else frequency)
+    zs = complex(p.stator_resistance, w * p.stator_leakage_inductance)
+    zm = complex(0.0, w * p.magnetizing_inductance)
+    zr = complex(p.rotor_resistance / slip, w * p.rotor_leakage_inductance)
+    i_s = v / (zs + zm * zr / (zm + zr))
+    e = v - zs * i_s                          # air-gap voltage
+    i_m, i_r = e / zm, e / zr                 # magnetising and rotor currents, i_s = i_m + i_r
+    p_in = 3 * (v * i_s.conjugate()).real
+    p_ag = 3 * abs(i_r) ** 2 * p.rotor_resistance / slip
+    return {"current": abs(i_s), "torque": p_ag * p.pole_pairs / w, "input_power": p_in,
+            "air_gap_power": p_ag, "mechanical_power": (1 - slip) * p_ag,
+            "stator_copper_loss": 3 * abs(i_s) ** 2 * p.stator_resistance,
+            "power_factor": p_in / (3 * v * abs(i_s)), "speed": (1 - slip) * w / p.pole_pairs,
+            "rotor_flux": math.sqrt(2) * abs(p.magnetizing_inductance * i_m
+                                             - p.rotor_leakage_inductance * i_r)}
+
+
+def _hand_rated_point(p):
+    """(slip, circuit) where the hand circuit's shaft power is rated_power, below the
+    breakdown slip found by maximising the hand torque (scipy)."""
+    peak = minimize_scalar(lambda s: -_hand_circuit(p, s)["torque"], bounds=(1e-4, 0.5),
+                           method="bounded", options={"xatol": 1e-12}).x
+    slip = brentq(lambda s: _hand_circuit(p, s)["mechanical_power"] - p.rated_power, 1e-9,
+                  peak, xtol=1e-15)
+    return slip, _hand_circuit(p, slip)
+
+
+def test_rated_point_matches_the_hand_circuit_and_documented_figures():
     r = rated_point(P)
     # the design rule (drives/induction_motor.py): rated power = rail power / 6 / gear
     # efficiency at the corner's motor speed
     assert r.mechanical_power == pytest.approx(RAIL_POWER / 6 / GEAR_EFFICIENCY, rel=1e-3)
-    assert r.mechanical_power == pytest.approx(P.rated_power, rel=1e-9)
     assert r.speed == pytest.approx(BASE_SPEED, rel=1e-3)
     assert r.torque == pytest.approx(CONTINUOUS_TORQUE, rel=1e-3)
-    # documented in drives/induction_motor.py
-    assert r.torque == pytest.approx(8488, abs=1)
-    assert r.slip == pytest.approx(0.0095, abs=5e-5)
-    assert r.current == pytest.approx(374.3, abs=0.1)
-    assert r.power_factor == pytest.approx(0.874, abs=1e-3)
-    assert r.speed * 30 / math.pi == pytest.approx(532, abs=1)
-    assert r.efficiency == pytest.approx(0.979, abs=1e-3)
-    assert r.rotor_flux == pytest.approx(5.84, abs=0.01)
-    assert P.rotor_time_constant == pytest.approx(2.75, abs=0.01)
-    assert 0.005 <= r.slip <= 0.02  # textbook range (MODEL.md 4)
+    # the rated point re-derived here (hand circuit, own root search); measured 1e-15, the
+    # root searches' slip tolerance 1e-14 of 0.0095: 1e-11
+    slip, hand = _hand_rated_point(P)
+    assert r.slip == pytest.approx(slip, rel=1e-11)
+    for name in ("torque", "current", "power_factor", "speed", "rotor_flux",
+                 "mechanical_power", "input_power"):
+        assert getattr(r, name) == pytest.approx(hand[name], rel=1e-11), name
+    assert r.efficiency == pytest.approx(hand["mechanical_power"] / hand["input_power"],
+                                         rel=1e-11)
+    # the figures drives/induction_motor.py documents, checked against the hand values
+    assert hand["torque"] == pytest.approx(8488, abs=1)
+    assert slip == pytest.approx(0.0095, abs=5e-5)
+    assert hand["current"] == pytest.approx(374.3, abs=0.1)
+    assert hand["power_factor"] == pytest.approx(0.874, abs=1e-3)
+    assert hand["speed"] * 30 / math.pi == pytest.approx(532, abs=1)
+    assert hand["mechanical_power"] / hand["input_power"] == pytest.approx(0.979, abs=1e-3)
+    assert hand["rotor_flux"] == pytest.approx(5.84, abs=0.01)
+    assert (P.rotor_leakage_inductance + P.magnetizing_inductance) / P.rotor_resistance == \
+        pytest.approx(2.75, abs=0.01)
+    assert 0.005 <= slip <= 0.02  # textbook range (MODEL.md 4)
     assert 2.0 <= r.breakdown_torque / r.torque <= 3.0
-    # torque x speed = shaft power
-    assert r.torque * r.speed == pytest.approx(r.mechanical_power, rel=1e-12)
-    # synchronous speed = rated frequency / pole pairs, slip applied
-    assert r.speed == pytest.approx((1 - r.slip) * WE / 2, rel=1e-12)
 
 
 def test_rated_torque_covers_the_continuous_effort():
@@ -162,17 +202,17 @@ def test_breakdown_formula_is_the_torque_maximum():
 
 
 @pytest.mark.parametrize("slip", [0.005, 0.02, 0.2, -0.02])
-def test_power_balance(slip):
+def test_steady_state_equals_the_hand_circuit_and_balances_power(slip):
+    """steady_state against the circuit solved by hand (every field, to 1e-12), and the
+    energy balance of that circuit: the real power V I* entering it is the air-gap power
+    (computed from the rotor current) plus the stator copper loss (no iron loss)."""
     s = steady_state(P, slip)
-    # air-gap power = torque x synchronous speed; mechanical = (1 - s) air-gap
-    assert s.air_gap_power == pytest.approx(s.torque * WE / P.pole_pairs, rel=1e-12)
-    assert s.mechanical_power == pytest.approx(s.torque * s.speed, rel=1e-12)
-    # input = air gap + stator copper loss (no iron loss in the model)
-    assert s.input_power == pytest.approx(
-        s.air_gap_power + 3 * s.current ** 2 * P.stator_resistance, rel=1e-9)
-    # input = 3 V I cos(phi)
-    assert s.input_power == pytest.approx(
-        3 * P.rated_voltage / math.sqrt(3) * s.current * s.power_factor, rel=1e-9)
+    hand = _hand_circuit(P, slip)
+    for name in ("torque", "current", "power_factor", "air_gap_power", "mechanical_power",
+                 "input_power", "speed", "rotor_flux"):
+        assert float(getattr(s, name)) == pytest.approx(hand[name], rel=1e-12), name
+    assert hand["input_power"] == pytest.approx(
+        hand["air_gap_power"] + hand["stator_copper_loss"], rel=1e-12)
 
 
 def test_rotor_flux_matches_dq_steady_state():
@@ -185,6 +225,97 @@ def test_rotor_flux_matches_dq_steady_state():
     b = f(np.zeros(4))
     a = np.column_stack([f(e) - b for e in np.eye(4)])
     x = np.linalg.solve(a, -b)
-    assert math.hypot(x[2], x[3]) == pytest.approx(float(steady_state(P, slip).rotor_flux), rel=1e-9)
+    # measured 1.7e-13 (was 1e-9)
+    assert math.hypot(x[2], x[3]) == pytest.approx(float(steady_state(P, slip).rotor_flux),
+                                                   rel=1e-10)
     assert math.hypot(x[0], x[1]) / math.sqrt(2) == pytest.approx(
-        float(steady_state(P, slip).current), rel=1e-9)
+        float(steady_state(P, slip).current), rel=1e-10)
+
+
+# --- an asymmetric machine: the default set has Rs = Rr and Lls = Llr, so a stator/rotor
+# mix-up anywhere (model constants, circuit, breakdown, FOC design) would not show
+ASYMMETRIC = P.replace(rotor_resistance=1.6 * P.stator_resistance,
+                       rotor_leakage_inductance=0.7 * P.stator_leakage_inductance)
+
+
+def _dq_steady_state(p, slip):
+    """Steady state of the synchronous-frame dq model (linear in the state for a held voltage
+    and speed): A x + b = 0, solved exactly, V on the d axis."""
+    motor = InductionMotor(p)
+    we = 2 * math.pi * p.rated_frequency
+    v = math.sqrt(2) * p.rated_voltage / math.sqrt(3)
+    wm = (1 - slip) * we / p.pole_pairs
+    f = lambda x: motor.derivatives(0.0, x, (v, 0.0, wm, we))
+    b = f(np.zeros(4))
+    a = np.column_stack([f(e) - b for e in np.eye(4)])
+    x = np.linalg.solve(a, -b)
+    return motor, x
+
+
+@pytest.mark.parametrize("slip", [0.004, 0.0095, 0.03, 0.2, -0.015])
+def test_asymmetric_dq_model_equals_the_hand_circuit(slip):
+    """Rr = 1.6 Rs, Llr = 0.7 Lls: the dq model's steady torque, stator current (rms) and
+    rotor flux (peak) equal the equivalent circuit solved by hand. Measured agreement
+    9e-14 ... 1.8e-13 (the default set 3.4e-13; its time integration 2.9e-13): 1e-10."""
+    motor, x = _dq_steady_state(ASYMMETRIC, slip)
+    hand = _hand_circuit(ASYMMETRIC, slip)
+    assert float(motor.torque(x)) == pytest.approx(hand["torque"], rel=1e-10)
+    assert math.hypot(x[0], x[1]) / math.sqrt(2) == pytest.approx(hand["current"], rel=1e-10)
+    assert math.hypot(x[2], x[3]) == pytest.approx(hand["rotor_flux"], rel=1e-10)
+    # and the module's own circuit, for the same machine
+    s = steady_state(ASYMMETRIC, slip)
+    for name in ("torque", "current", "power_factor", "input_power", "rotor_flux"):
+        assert float(getattr(s, name)) == pytest.approx(hand[name], rel=1e-12), name
+    # the asymmetry matters: the default machine's figures differ by more than 1 %
+    assert abs(hand["torque"] / _hand_circuit(P, slip)["torque"] - 1) > 0.01
+
+
+def test_asymmetric_breakdown_is_the_maximum_of_the_hand_torque():
+    """The Thevenin formula of ``breakdown`` against the maximum of the hand circuit's torque
+    (scipy, slip to 1e-12): torque to 1e-9, slip to 1e-6, at rated and at another supply."""
+    for v_line, f in ((None, None), (2015.0, 106.0)):
+        res = minimize_scalar(lambda s: -_hand_circuit(ASYMMETRIC, s, v_line, f)["torque"],
+                              bounds=(1e-4, 0.9), method="bounded", options={"xatol": 1e-12})
+        torque, slip = breakdown(ASYMMETRIC, v_line, f)
+        assert torque == pytest.approx(-res.fun, rel=1e-9)
+        assert slip == pytest.approx(res.x, rel=1e-6)
+
+
+def test_asymmetric_rated_point_equals_the_hand_circuit():
+    r = rated_point(ASYMMETRIC)
+    slip, hand = _hand_rated_point(ASYMMETRIC)
+    assert r.slip == pytest.approx(slip, rel=1e-11)
+    for name in ("torque", "current", "power_factor", "rotor_flux", "input_power"):
+        assert getattr(r, name) == pytest.approx(hand[name], rel=1e-11), name
+    # Lr/Rr and the torque constant 3/2 p Lm/Lr by hand
+    lr = ASYMMETRIC.rotor_leakage_inductance + ASYMMETRIC.magnetizing_inductance
+    assert ASYMMETRIC.rotor_time_constant == pytest.approx(lr / ASYMMETRIC.rotor_resistance,
+                                                           rel=1e-15)
+    assert ASYMMETRIC.torque_constant == pytest.approx(
+        1.5 * 2 * ASYMMETRIC.magnetizing_inductance / lr, rel=1e-15)
+
+
+def test_asymmetric_current_loop_design_and_drive_equilibria():
+    """The FOC's PI gains by hand for the asymmetric machine (kp = wc sigma Ls, ki = wc
+    (Rs + Rr Lm^2/Lr^2)), and the AC drive on it: its initial state is an equilibrium of the
+    motor and controller with the commanded torque, at rated flux and in field weakening."""
+    from drives import ACDrive, design_current_loops
+    m = ASYMMETRIC
+    ls = m.stator_leakage_inductance + m.magnetizing_inductance
+    lr = m.rotor_leakage_inductance + m.magnetizing_inductance
+    sigma_ls = ls - m.magnetizing_inductance ** 2 / lr
+    r_sigma = m.stator_resistance + m.rotor_resistance * (m.magnetizing_inductance / lr) ** 2
+    g = design_current_loops(m, 600.0)
+    assert (g.kp, g.ki) == (pytest.approx(600.0 * sigma_ls, rel=1e-12),
+                            pytest.approx(600.0 * r_sigma, rel=1e-12))
+    drive = ACDrive(motor=m)
+    for torque, speed in ((6000.0, 20.0), (3000.0, 100.0), (-2000.0, 80.0), (1400.0, 330.0)):
+        x = drive.initial_state(torque, speed)
+        dx = drive.derivatives(0.0, x, np.array([torque, speed, drive.nominal_dc_link_voltage]))
+        dx[6] = 0.0  # the field angle advances at the frame speed by definition
+        assert np.allclose(dx, 0.0, atol=1e-7), (torque, speed, dx)
+        assert float(drive.torque(x)) == pytest.approx(torque, rel=1e-12)
+        # the motor's own rotor equation in steady state: slip frequency (Rr/Lr) Lm i_q/psi
+        w_e = drive.outputs(0.0, x, np.array([torque, speed, 3000.0]))[6]
+        w_sl = m.rotor_resistance / lr * m.magnetizing_inductance * x[1] / x[2]
+        assert w_e - m.pole_pairs * speed == pytest.approx(w_sl, rel=1e-9)

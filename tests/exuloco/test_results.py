@@ -102,3 +102,19 @@ def test_mat_export_holds_every_series_and_the_meta(tmp_path):
                                                           "summary.json"]
     with pytest.raises(ValueError, match="format"):
         r.save(tmp_path, format="xls")
+
+
+def test_a_phase_holds_its_first_sample_and_not_its_last():
+    """Phases are [t_start, t_end): a series that is 1 only at the samples t_start and t_end
+    (and 0 elsewhere) has, over a phase of n + 1 samples from t_start, the mean 1 / n_in with
+    n_in the samples inside - the boundary sample at t_start counted, the one at t_end not."""
+    t, series = _synthetic()
+    sc = scenario("dry-wet-dry")
+    phase = next(p for p in sc.phases if p.name == "wet transient")  # [10, 18) s
+    creep = np.zeros_like(series["creep"])
+    creep[np.isclose(t, phase.t_start)] = 1.0
+    creep[np.isclose(t, phase.t_end)] = 1.0
+    r = Results(t, {**series, "creep": creep}, sc, drive="dc", fidelity="-", params=P)
+    inside = np.count_nonzero((t >= phase.t_start) & (t < phase.t_end))
+    assert r.phase_statistics()["wet transient"]["creep_mean"] == pytest.approx(
+        np.full(6, 1.0 / inside), rel=1e-12)
