@@ -81,6 +81,10 @@ FILES = ("tests/exuloco/test_results.py", "tests/exuloco/test_parameters.py",
 MODEL = ("tests/exuloco/test_model_statics.py", "tests/exuloco/test_model_dynamics.py",
          "tests/exuloco/test_model_energy.py")
 CHAIN = ("tests/exuloco/test_simulation.py", "tests/exuloco/test_rig.py")
+SCENARIO = ("tests/exuloco/test_scenario.py", "tests/exuloco/test_scenario_files.py",
+            "tests/exuloco/test_scenario_docs.py")
+STANDSTILL = ("tests/exuloco/test_standstill.py", "tests/exuloco/test_soak.py",
+              "tests/exuloco/test_simulation.py")
 
 MUTATIONS = [
     # --- contact/ -----------------------------------------------------------------------------
@@ -201,6 +205,23 @@ MUTATIONS = [
              CHAIN),
     Mutation("E12", "weight transfer shares not normalised to the mean", "exuloco/traction.py",
              "self.load_shares = n / n.mean()", "self.load_shares = n / n.max()", CHAIN),
+    # --- scenarios, files, standstill (issue 12) ------------------------------------------
+    Mutation("S1", "grade height: distance from the change sign flip", "exuloco/schedules.py",
+             "return self._rise[i - 1] + c.gradient * (x - c.position)",
+             "return self._rise[i - 1] + c.gradient * (x + c.position)", SCENARIO),
+    Mutation("S2", "locomotive's grade read behind it, not ahead", "exuloco/model.py",
+             "sine(profile.at(centre + body_x))", "sine(profile.at(centre - body_x))",
+             STANDSTILL),
+    Mutation("S3", "Davis standstill regularisation never saturates", "exuloco/scenario.py",
+             "sign = max(-1.0, min(1.0, v / self.standstill_speed))",
+             "sign = v / self.standstill_speed", STANDSTILL),
+    Mutation("S4", "scenario file km/h divided, not multiplied", "exuloco/scenario_files.py",
+             "return float(edge) * KMH", "return float(edge) / KMH", SCENARIO),
+    Mutation("S5", "start cap: slip velocity multiplied by the floor", "exuloco/simulation.py",
+             "return slip_velocity / max(speed, DEFAULT_MIN_SPEED)",
+             "return slip_velocity * max(speed, DEFAULT_MIN_SPEED) * 2", STANDSTILL),
+    Mutation("S6", "scenario file: key names of errors not mapped", "exuloco/scenario_files.py",
+             "text = text.replace(ours, theirs)", "text = text", SCENARIO),
 ]
 
 

@@ -1,6 +1,7 @@
 """Scenarios and friction schedules: presets, edges, validation, plain-data round trips."""
 import pickle
 
+import numpy as np
 import pytest
 
 from exuloco.scenario import (PRESETS, FrictionChange, Phase, RailPatch, Scenario, TimeSchedule,
@@ -76,3 +77,17 @@ def test_track_transition_blends_over_its_length_and_round_trips():
     assert Scenario.from_dict(sc.to_dict()) == sc
     with pytest.raises(ValueError, match=r"transition = 200.0 m is outside the allowed range"):
         TrackSchedule("dry", (RailPatch(100.0, 200.0, "polach-wet", 200.0),))
+
+
+def test_the_grade_profile_against_a_hand_integral():
+    """at(x) is the gradient of the section holding x; mean(x0, x1) the exact mean of the
+    piecewise-constant profile (a fine Riemann sum here), for sections ahead and behind."""
+    from exuloco.schedules import GradeChange, GradeProfile
+    g = GradeProfile((GradeChange(-300.0, -0.01), GradeChange(50.0, 0.02),
+                      GradeChange(400.0, 0.0), GradeChange(900.0, 0.005)))
+    assert (g.at(-500.0), g.at(-300.0), g.at(0.0), g.at(399.9), g.at(2000.0)) == \
+        (0.0, -0.01, -0.01, 0.02, 0.005)
+    for x0, x1 in ((-600.0, -100.0), (-100.0, 600.0), (100.0, 1500.0), (-400.0, 1000.0)):
+        xs = np.linspace(x0, x1, 200001)
+        hand = np.mean([g.at(x) for x in xs[::50]])  # 4001 points
+        assert g.mean(x0, x1) == pytest.approx(hand, abs=2e-5), (x0, x1)

@@ -180,6 +180,10 @@ def test_the_start_preset_begins_capped_not_refused():
     assert r["vehicle_speed"][0] == 0.0 and r["vehicle_speed"][-1] > 0.1
     assert r["tangential_force"][0].sum() > 400e3
     assert np.abs(r["creep"]).max() < 0.1
+    # the capped axles start at the controller's threshold creep (4 %, at the 1 m/s floor)
+    # (axle 1) or at 95 % of its adhesion peak if that comes first (axle 4, the most unloaded)
+    assert r["creep"][0][0] == pytest.approx(0.04, abs=3e-3)
+    assert 0.02 < r["creep"][0][3] < 0.04 + 3e-3
 
 
 def test_the_contact_law_and_every_controller_share_one_creep_floor():
@@ -190,3 +194,36 @@ def test_the_contact_law_and_every_controller_share_one_creep_floor():
     assert CreepControllerParameters().speed_floor == DEFAULT_MIN_SPEED
     for name in CONTROLLERS:
         assert make_controller(name).params.speed_floor == DEFAULT_MIN_SPEED, name
+
+
+def test_the_locomotive_meets_a_grade_ahead_when_it_gets_there():
+    """Coasting at 10 m/s onto a 2 % rise that begins 15 m ahead of the locomotive's centre:
+    before, only the Davis part decelerates; after the locomotive is on it, its weight
+    component adds m_loco g sin(theta) plus the share of the trailing load already on it
+    (the mean gradient over the train length behind the coupler)."""
+    from exuloco.schedules import GradeProfile
+    res = TrainResistance(a=45e3)
+    centre = -P.axle_positions[0]                      # track coordinate of the body CG
+    start = centre + 15.0
+    sc = Scenario("onto a grade", initial_speed=10.0, duration=4.0, notch=0,
+                  settling_time=0.0, load_force=0.0, resistance=res, load_mass=4.5e6,
+                  grade=(GradeChange(start, 0.02),), train_length=760.0)
+    r = simulate(sc, drive="dc", creep_control=False)
+    m_eff = P.total_mass + 4.5e6 + 6 * J / R ** 2
+    before = r.window(0.2, 1.0)
+    a_before = np.polyfit(r.t[before], r["vehicle_speed"][before], 1)[0]
+    assert a_before == pytest.approx(-res.a / m_eff, rel=5e-3)
+    # at 3.5 s the body has run about 34 m: the locomotive is on the rise, the train partly
+    k = int(np.searchsorted(r.t, 3.5))
+    x = float(r["body_x"][k])                          # body CG displacement along the track
+    sine = 0.02 / np.sqrt(1 + 0.02 ** 2)
+    g = GradeProfile(sc.grade)
+    coupler = centre - P.body_length / 2 + x
+    train = g.mean(coupler - 760.0, coupler) / 0.02 * sine
+    expected = -(res.a + P.total_mass * P.gravity * sine + 4.5e6 * P.gravity * train) / m_eff
+    # the train's speed: the step of the locomotive's weight component rings the undamped
+    # body-bogie mode (1.4 Hz) in the car body's speed, not in the 4,500 t behind it
+    near = r.window(3.0, 4.0)
+    a_after = np.polyfit(r.t[near], r["train_speed"][near], 1)[0]
+    assert a_after == pytest.approx(expected, rel=5e-3)
+    assert a_after < 1.5 * a_before  # the grade does act (-0.0175 against -0.0096 m/s^2)
