@@ -25,7 +25,6 @@ def test_equal_traction_finds_the_weight_on_a_monotone_front():
     assert 214.0 < best["traction_at_equal_wear_kN"] < 216.0
 
 
-@pytest.mark.slow
 def test_quick_report_runs_lie_on_the_contact_model_front(tmp_path):
     from studies.control_study import write_report
     path = write_report(tmp_path, quick=True)

@@ -147,7 +147,6 @@ def test_closed_loop_bandwidth_is_the_minus_3_db_point(creep_loops):
 
 
 # --- report ----------------------------------------------------------------------------------
-@pytest.mark.slow
 def test_write_report_quick_links_its_figures(tmp_path):
     path = design.write_report(tmp_path, quick=True)
     text = path.read_text()
@@ -162,7 +161,6 @@ def test_write_report_quick_links_its_figures(tmp_path):
     assert "nan" not in text.replace("nanc", "")
 
 
-@pytest.mark.slow
 def test_command_line(tmp_path, capsys):
     assert design.main(["--out", str(tmp_path), "--quick"]) == 0
     assert "controller_report.md" in capsys.readouterr().out

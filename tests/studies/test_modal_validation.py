@@ -127,7 +127,6 @@ def test_stored_set_is_a_stationary_point_of_the_fit(fit_setup):
         assert abs(by[e]) < 1.0, e
 
 
-@pytest.mark.slow
 def test_refit_reproduces_the_stored_set():
     fit = mv.identify_table2_parameters()
     for name, value in TABLE2_VALUES.items():

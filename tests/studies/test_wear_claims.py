@@ -3,9 +3,10 @@
 - fast: docs/reports/wear/wear_report.md (its Table 4 and the claims that need no time
   series) and the README's headline numbers against the saved summaries of the same runs
   (docs/reports/wear/summary.json), through the study's own table code;
-- slow: the runs recomputed (11 runs of 50 s), then the study's claim functions (``claims``,
-  ``discussion``, ``_table4``) must print exactly the report's text, and the README's
-  headline numbers must follow from them.
+- recomputed (in the default run since issue 13, about 30-60 s on 2 cores): the 11 runs of
+  50 s, then the study's claim functions (``claims``, ``discussion``, ``_table4``) must print
+  exactly the report's text, and the README's headline numbers must follow from them, so a
+  change that moves the published numbers fails CI.
 """
 import json
 import re
@@ -136,7 +137,6 @@ def runs(tmp_path_factory):
     return found
 
 
-@pytest.mark.slow
 def test_recomputed_claims_print_the_report(runs):
     published = report_claims()
     computed = claims(runs, WET_DRY, DRY_WET)
@@ -148,7 +148,6 @@ def test_recomputed_claims_print_the_report(runs):
     assert section("Discussion").strip() == discussion(runs, wear_study.DEFAULT_STEP).strip()
 
 
-@pytest.mark.slow
 def test_recomputed_runs_give_the_readme_headline(runs):
     r = runs[(WET_DRY, "dc")]
     peak = r["wear_index"][r.window(20.0, 25.0)].max() / N_PER_MM2
