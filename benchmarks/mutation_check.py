@@ -193,7 +193,7 @@ MUTATIONS = [
              FILES, anchor="def write_text"),
     Mutation("E8", "temporary file left behind on error", "exuloco/io.py",
              "os.remove(tmp)", "pass", FILES),
-    Mutation("E9", "statics: axle load for the wheel load (/2 dropped)", "exuloco/model.py",
+    Mutation("E9", "statics: axle load for the wheel load (/2 dropped)", "exuloco/statics.py",
              "return 2 * polach_law(axle_load / 2, creep, speed,",
              "return 2 * polach_law(axle_load, creep, speed,", MODEL),
     Mutation("E10", "Exudyn creep force: one wheel, not two", "exuloco/model.py",

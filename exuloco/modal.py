@@ -10,7 +10,7 @@ Three levels, each built on the one before:
   (zero creep) those derivatives are zero, so this is complete there.
 * :func:`linearize_running` -- the same at a running operating point (a model built with a
   traction torque: its quasi-static start is the operating point), completed by central finite
-  differences of Exudyn's full ODE2 right-hand side (``model._Residual``, which pushes the named
+  differences of Exudyn's full ODE2 right-hand side (``statics._Residual``, which pushes the named
   values from the state) in exactly the columns those values depend on: wheelset z in K and D,
   car-body x in D. The other columns are checked against the same finite differences
   (``lin["check"]``): the creep connectors are in Exudyn's D (to the 1e-5 of its one-sided
@@ -55,7 +55,8 @@ import math
 import numpy as np
 
 from exuloco.model import (BOGIE, DOF_LABELS, N_AXLES, WHEEL_SPIN, WHEEL_Z, LocomotiveModel,
-                           _push_variables, _quiet_settings, _Residual, build_locomotive, exu)
+                           build_locomotive, exu)
+from exuloco.statics import _push_variables, _quiet_settings, _Residual
 
 #: |eigenvalue| below this [rad/s] (1 mHz) counts as a rigid-body mode
 RIGID_TOLERANCE = 2 * math.pi * 1e-3

@@ -10,7 +10,8 @@ from exuloco.modal import (FD_COLUMNS, INPUT_NAMES, PAPER_TABLE2, _group, _mode_
                            damped_modes, first_order_matrices, label_shares, linearize,
                            linearize_running, match_table2, modes, running_model, slip_matrix,
                            state_space)
-from exuloco.model import BOGIE, DOF_LABELS, WHEEL_SPIN, WHEEL_Z, _Residual, build_locomotive
+from exuloco.model import BOGIE, DOF_LABELS, WHEEL_SPIN, WHEEL_Z, build_locomotive
+from exuloco.statics import _Residual
 from test_model_linear import COUPLER_K, hand_matrices
 
 P = LocomotiveParameters()

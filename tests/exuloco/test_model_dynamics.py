@@ -4,7 +4,8 @@ import pytest
 
 from contact import condition, polach_force, hertz_patch
 from exuloco import LocomotiveParameters
-from exuloco.model import ModelDivergence, build_locomotive, run, solve_creep
+from exuloco.model import ModelDivergence, build_locomotive, run
+from exuloco.statics import solve_creep
 
 P = LocomotiveParameters()
 
