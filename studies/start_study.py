@@ -38,6 +38,13 @@ from exuloco.io import save_figure, write_text  # noqa: E402
 
 SCENARIOS = ("start-dry", "start-wet", "start-leaves")
 DRIVES = ("dc", "ac", "dc-series", "ac-bogie")
+#: the threshold law's gains for the series circuit's one slow actuator (the main alternator's
+#: excitation, 0.3 s): a tenth of the paper's per-axle tuning (assumed; proportional 2-5 and
+#: integral 5-20 /s all start the train alike, docs/reports/start)
+SLOW_GAINS = {"proportional_gain": 5.0, "integral_gain": 20.0}
+#: (label, drive, controller_params) of the study
+VARIANTS = tuple((d, d, {}) for d in DRIVES) + (("dc-series, slow gains", "dc-series",
+                                                   SLOW_GAINS),)
 TARGET_KMH = 20.0
 #: the speed map's grid: km/h and notches, every library condition (not the sanded variants)
 MAP_SPEEDS_KMH = (0.0, 5.0, 10.0, 20.0, 45.0, 80.0, 115.0)
@@ -45,12 +52,14 @@ MAP_NOTCHES = tuple(range(9))
 MAP_DURATION = 3.0
 
 
-def run_start(name: str, drive: str) -> dict:
+def run_start(name: str, drive: str, label: str | None = None,
+              controller_params: dict | None = None) -> dict:
     """One start (SI numbers for the report)."""
     from exuloco import simulate
     from exuloco.scenario import scenario
     sc = scenario(name)
-    r = simulate(sc, drive=drive)
+    r = simulate(sc, drive=drive, controller_params=controller_params)
+    drive = label or drive
     t, v = r.t, r["vehicle_speed"]
     force = r["tangential_force"].sum(axis=1)
     reached = bool(v[-1] >= sc.stop_speed * (1 - 1e-9))
@@ -174,10 +183,23 @@ def findings(rows: list[dict]) -> list[str]:
             "on all six motors, the integrator winds up while the excitation lags, the effort "
             "collapses to zero and is restored at 0.2 /s, and the cycle repeats (the effort "
             "trace above). This is the same mismatch of a fast law and a slow actuator that made "
-            "the DC circuit hunt at 45 km/h (docs/reports/dc_circuit); real DC locomotives "
-            "start such trains with slip systems tuned to the excitation, which this project "
-            "does not yet model. It is a finding about the controller on this circuit, not a "
-            "claim about DC locomotives.")
+            "the DC circuit hunt at 45 km/h (docs/reports/dc_circuit). It is a finding about the "
+            "controller on this circuit, not a claim about DC locomotives.")
+    slow = get.get(("start-dry", "dc-series, slow gains"))
+    slow_wet = get.get(("start-wet", "dc-series, slow gains"))
+    if slow and slow_wet and dry:
+        reached = "reaches" if slow_wet["reached"] else "nearly reaches"
+        out.append(
+            f"- **With gains for its slow actuator the series circuit starts the train.** At a "
+            f"tenth of the paper's gains (proportional 5, integral 20 /s; assumed: the three "
+            "tried, proportional 2-5 and integral 5-20 /s, all reach 20 km/h on dry rail in "
+            f"90-91 s) it reaches 20 km/h in {slow['time']:.0f} s on dry rail "
+            f"({slow['mean_effort'] / 1e3:.0f} kN mean, against {dry['mean_effort'] / 1e3:.0f} "
+            f"kN for the per-axle drives) and {reached} it on the wet set in "
+            f"{slow_wet['time']:.0f} s ({slow_wet['mean_effort'] / 1e3:.0f} kN): the one "
+            "excitation holds the worst axle at the threshold, so the loaded axles carry less "
+            "than they could. An individual axle cut (per-axle drives, or the per-bogie "
+            "inverter's natural sharing) is worth about a quarter of the starting effort here.")
     leaves_ac, leaves_dc = get.get(("start-leaves", "ac")), get.get(("start-leaves", "dc"))
     if leaves_ac and leaves_dc:
         out.append(
@@ -198,13 +220,13 @@ def findings(rows: list[dict]) -> list[str]:
     return out
 
 
-def write_report(out, with_map: bool = False, drives=DRIVES) -> Path:
+def write_report(out, with_map: bool = False, variants=VARIANTS) -> Path:
     """Run the starts (and the map with ``with_map``, else reuse ``out/map.json``) and write
     ``out/start_report.md`` with its figures."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     begin = time.perf_counter()
-    jobs = [(s, d) for s in SCENARIOS for d in drives]
+    jobs = [(s, d, label, params) for s in SCENARIOS for label, d, params in variants]
     with ProcessPoolExecutor(2) as pool:
         rows = list(pool.map(run_start, *zip(*jobs)))
     start_wall = time.perf_counter() - begin
