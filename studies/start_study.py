@@ -53,11 +53,12 @@ MAP_DURATION = 3.0
 
 
 def run_start(name: str, drive: str, label: str | None = None,
-              controller_params: dict | None = None) -> dict:
-    """One start (SI numbers for the report)."""
+              controller_params: dict | None = None, duration: float | None = None) -> dict:
+    """One start (SI numbers for the report); ``duration`` cuts it shorter (tests)."""
     from exuloco import simulate
+    from exuloco.cases import cut
     from exuloco.scenario import scenario
-    sc = scenario(name)
+    sc = scenario(name) if duration is None else cut(scenario(name), duration, 0.0)
     r = simulate(sc, drive=drive, controller_params=controller_params)
     drive = label or drive
     t, v = r.t, r["vehicle_speed"]
