@@ -46,7 +46,7 @@ def test_a_held_wheelset_below_adhesion_holds_at_the_regularised_creep(v_reg):
     N, w = out["normal_force"][late].mean(axis=0), out["slip_velocity"][late].mean(axis=0)
     for i in range(6):
         w_star = brentq(lambda x: _axle_force(N[i], x, v_reg) - torque / R, 0.0, 0.01 * v_reg)
-        assert w[i] == pytest.approx(w_star, rel=1.5e-2), i
+        assert w[i] == pytest.approx(w_star, rel=5e-3), i  # measured 2.1e-3 (the ringing)
     assert np.all(w < 0.005 * v_reg)   # a creep velocity of at most 0.5 % of v_reg
 
 
@@ -68,13 +68,14 @@ def test_a_wheelset_above_adhesion_spins_up_at_T_minus_R_mu_Q_over_J():
     mu = condition("dry").mu(w)
     expected = np.trapezoid((torque - R * mu * N) / J, tw, axis=0)
     # Polach's saturated force reaches mu Q to within the creep law's 1/eps tail
-    assert gain == pytest.approx(expected, rel=0.02)
+    assert gain == pytest.approx(expected, rel=2e-3)  # measured 6.5e-4
     # and, exactly, Newton's law on the spin with the force as applied (the Polach law of the
     # previous step's load, contact.polach_force here)
     N_lag = np.maximum(out["normal_force"][np.flatnonzero(window) - 1][:, spinning], 1e-3)
     force = np.array([[_axle_force(n, x, DEFAULT_MIN_SPEED) for n, x in zip(Nr, wr)]
                       for Nr, wr in zip(N_lag, w)])
-    assert gain == pytest.approx(np.trapezoid((torque - R * force) / J, tw, axis=0), rel=2e-3)
+    assert gain == pytest.approx(np.trapezoid((torque - R * force) / J, tw, axis=0),
+                                 rel=1e-4)  # measured 4.2e-6
 
 
 def _momentum(out, p, load_mass):
@@ -101,7 +102,7 @@ def test_momentum_and_energy_balance_through_a_standstill_start():
     force = out["tangential_force"].sum(axis=1) - resist
     impulse = np.trapezoid(force, t)
     change = _momentum(out, P, 4.5e6)[-1] - _momentum(out, P, 4.5e6)[0]
-    assert impulse == pytest.approx(change, rel=2e-3)
+    assert impulse == pytest.approx(change, rel=5e-4)  # measured 5.6e-5
     kinetic, potential, dissipated_power = energy_terms(m, out)
     v = out["v"]
     motor_power = (torque[None, :] * -v[:, 15:21]).sum(axis=1) \
@@ -110,7 +111,7 @@ def test_momentum_and_energy_balance_through_a_standstill_start():
     cum = lambda f: np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(t))])
     work = cum(motor_power)
     balance = kinetic + potential + cum(dissipated_power) + cum(resist_power) - work
-    assert abs(balance[-1] - balance[0]) < 2e-3 * work[-1]
+    assert abs(balance[-1] - balance[0]) < 5e-5 * work[-1]  # measured 4.8e-6 of the work
 
 
 def test_a_train_on_a_grade_rolls_back_at_g_sin_theta_less_its_resistance():
@@ -127,7 +128,7 @@ def test_a_train_on_a_grade_rolls_back_at_g_sin_theta_less_its_resistance():
     expected = -(m_all * P.gravity * sine - res.a) / m_eff
     window = r.window(0.5, 2.0)
     accel = np.polyfit(r.t[window], r["vehicle_speed"][window], 1)[0]
-    assert accel == pytest.approx(expected, rel=5e-3)
+    assert accel == pytest.approx(expected, rel=5e-4)  # measured 2.8e-5
 
 
 def test_a_too_sharp_standstill_regularisation_is_refused_before_the_run():
@@ -147,7 +148,7 @@ def test_coasting_decelerates_by_the_davis_resistance():
     m_eff = P.total_mass + 4.5e6 + 6 * J / R ** 2
     window = r.window(0.5, 2.0)
     accel = np.polyfit(r.t[window], r["vehicle_speed"][window], 1)[0]
-    assert accel == pytest.approx(-res.force(v0) / m_eff, rel=5e-3)
+    assert accel == pytest.approx(-res.force(v0) / m_eff, rel=2e-3)  # measured 6.1e-4
 
 
 def test_the_notch_schedule_moves_the_request_at_the_ramp_rate():
@@ -225,5 +226,5 @@ def test_the_locomotive_meets_a_grade_ahead_when_it_gets_there():
     # body-bogie mode (1.4 Hz) in the car body's speed, not in the 4,500 t behind it
     near = r.window(3.0, 4.0)
     a_after = np.polyfit(r.t[near], r["train_speed"][near], 1)[0]
-    assert a_after == pytest.approx(expected, rel=5e-3)
+    assert a_after == pytest.approx(expected, rel=2e-3)  # measured 7.1e-4
     assert a_after < 1.5 * a_before  # the grade does act (-0.0175 against -0.0096 m/s^2)
