@@ -249,7 +249,7 @@ def build_parser() -> argparse.ArgumentParser:
                                          "dc-circuit", "start"))
     study.add_argument("--out", type=Path, required=True, help="output folder")
     study.add_argument("--map", action="store_true",
-                       help="start: also compute the speed-range map (about 5 minutes)")
+                       help="start: also compute the speed-range map (about 7 minutes)")
     study.add_argument("--reuse", action="store_true",
                        help="wear: load runs already saved in OUT/runs instead of re-running")
     study.set_defaults(func=_study)

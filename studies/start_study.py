@@ -7,7 +7,7 @@ effort against the 600 kN starting rating, and the creep and worn rail mass per 
 start is in equilibrium: an axle whose share of the request its adhesion cannot hold begins
 with the adhesion controller's cut (``exuloco.simulation``), so nothing is refused.
 
-The speed-range map (``--map``; about 4-6 minutes on 2 cores, kept in ``map.json`` beside
+The speed-range map (``--map``; about 6-8 minutes on 2 cores, kept in ``map.json`` beside
 the report and reused) runs every library condition at every notch from 0 to 115 km/h for
 3 s each and records whether the run stays finite within the creep limit.
 
@@ -46,7 +46,7 @@ SLOW_GAINS = {"proportional_gain": 5.0, "integral_gain": 20.0}
 VARIANTS = tuple((d, d, {}) for d in DRIVES) + (("dc-series, slow gains", "dc-series",
                                                    SLOW_GAINS),)
 TARGET_KMH = 20.0
-#: the speed map's grid: km/h and notches, every library condition (not the sanded variants)
+#: the speed map's grid: km/h and notches, every library condition (the sanded variants too)
 MAP_SPEEDS_KMH = (0.0, 5.0, 10.0, 20.0, 45.0, 80.0, 115.0)
 MAP_NOTCHES = tuple(range(9))
 MAP_DURATION = 3.0
@@ -104,7 +104,7 @@ def _resistance():
 
 def map_conditions() -> list[str]:
     from contact.friction import LIBRARY_NAMES
-    return [c for c in sorted(LIBRARY_NAMES) if not c.startswith("sanded-")]
+    return sorted(LIBRARY_NAMES)
 
 
 def speed_map(workers: int = 2) -> list[dict]:
@@ -147,7 +147,8 @@ def fig_map(cells: list[dict], out: Path) -> Path:
         ax.axis("off")
     fig.supxlabel("start speed [km/h]")
     fig.supylabel("notch")
-    fig.suptitle("runs without divergence (green) by condition, notch and speed, 1 s each, DC")
+    fig.suptitle("runs without divergence (green) by condition, notch and speed, "
+                 f"{MAP_DURATION:g} s each, DC")
     fig.tight_layout()
     return save_figure(fig, out / "speed_map.png")
 
@@ -275,7 +276,7 @@ def write_report(out, with_map: bool = False, variants=VARIANTS) -> Path:
         bad = [c for c in cells if c["status"] != "ok"]
         fig_map(cells, out)
         lines += ["## The speed map", "",
-                  f"{len(cells)} runs (every library condition except the sanded variants, "
+                  f"{len(cells)} runs (every library condition, the sanded variants included, "
                   f"notches 0-8, {', '.join(f'{s:g}' for s in MAP_SPEEDS_KMH)} km/h, "
                   f"{MAP_DURATION:g} s each, DC drive, the start train) in {map_wall:.0f} s: "
                   f"{len(cells) - len(bad)} ran without divergence, {len(bad)} did not.", "",
@@ -296,7 +297,7 @@ def write_report(out, with_map: bool = False, variants=VARIANTS) -> Path:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, required=True)
-    parser.add_argument("--map", action="store_true", help="compute the speed map (4-6 min)")
+    parser.add_argument("--map", action="store_true", help="compute the speed map (6-8 min)")
     args = parser.parse_args(argv)
     print(write_report(args.out, args.map))
     return 0
