@@ -112,6 +112,24 @@ class TrainResistance:
                    f"{tonnes:g} t of {car_t:g} t cars")
 
 
+def _user_conditions(items) -> tuple:
+    """A scenario's own friction conditions, validated (each needs its wear coefficient) and
+    registered under their names (``contact.register``)."""
+    conds = []
+    for i, c in enumerate(items):
+        c = c if isinstance(c, FrictionCondition) else _as(FrictionCondition, c,
+                                                             f"Scenario.conditions[{i}]")
+        if math.isnan(c.wear_coefficient):
+            raise ValueError(f"Scenario.conditions[{i}] ({c.name!r}): wear_coefficient is "
+                             "required [kg/(s Pa)], >= 0 (the paper's k0: dry 5.5e-10, wet "
+                             "1.6e-10)")
+        try:
+            conds.append(register(c))
+        except ValueError as err:
+            raise ValueError(f"Scenario.conditions[{i}]: {err}") from None
+    return tuple(conds)
+
+
 def _int_notch(where: str, value) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= 8:
         raise ValueError(f"{where} = {value!r} must be an integer in [0, 8]")
@@ -150,19 +168,7 @@ class Scenario:
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
             raise ValueError(f"Scenario.name must be a non-empty string, got {self.name!r}")
-        conds = []
-        for i, c in enumerate(self.conditions):
-            c = c if isinstance(c, FrictionCondition) else _as(FrictionCondition, c,
-                                                                 f"Scenario.conditions[{i}]")
-            if math.isnan(c.wear_coefficient):
-                raise ValueError(f"Scenario.conditions[{i}] ({c.name!r}): wear_coefficient is "
-                                 "required [kg/(s Pa)], >= 0 (the paper's k0: dry 5.5e-10, wet "
-                                 "1.6e-10)")
-            try:
-                conds.append(register(c))
-            except ValueError as err:
-                raise ValueError(f"Scenario.conditions[{i}]: {err}") from None
-        object.__setattr__(self, "conditions", tuple(conds))
+        object.__setattr__(self, "conditions", _user_conditions(self.conditions))
         _check_finite("Scenario.initial_speed", self.initial_speed)
         if not 0 <= self.initial_speed <= MAX_SPEED:
             raise ValueError(f"Scenario.initial_speed = {self.initial_speed!r} m/s is outside "
@@ -254,19 +260,19 @@ class Scenario:
     def replace(self, **changes) -> "Scenario":
         return dataclasses.replace(self, **changes)
 
+    def __reduce__(self):
+        # through the plain dict, so that unpickling in another process (a Dask worker)
+        # registers the scenario's own friction conditions before its schedule names them
+        return (Scenario.from_dict, (self.to_dict(),))
+
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
 
     @classmethod
     def from_dict(cls, data: dict) -> "Scenario":
         data = dict(data)
-        # conditions first: the friction schedule may name them
-        conds = tuple(c if isinstance(c, FrictionCondition) else
-                      _as(FrictionCondition, c, f"Scenario.conditions[{i}]")
-                      for i, c in enumerate(data.get("conditions", ())))
-        for c in conds:
-            register(c)
-        data["conditions"] = conds
+        # conditions first (validated, registered): the friction schedule may name them
+        data["conditions"] = _user_conditions(data.get("conditions", ()))
         if "friction" in data:
             data["friction"] = schedule_from_dict(data["friction"])
         for key, kind in (("phases", Phase), ("notch_changes", NotchChange),

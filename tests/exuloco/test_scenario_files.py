@@ -94,6 +94,15 @@ def test_bad_files_name_the_file_and_key_and_write_nothing(text, message, tmp_pa
     assert not out.exists() or not any(out.iterdir())
 
 
+def test_a_refused_condition_is_not_registered(tmp_path):
+    from contact import CONDITIONS
+    path = tmp_path / "s.toml"
+    path.write_text('[conditions.test-no-k0]\nkA = 0.3\nkS = 0.1\nmu0 = 0.1\nA = 0.4\nB = 0.2\n')
+    with pytest.raises(ValueError, match="wear_coefficient is required"):
+        load_scenario(path)
+    assert "test-no-k0" not in CONDITIONS
+
+
 def test_a_missing_file_is_named(tmp_path):
     with pytest.raises(ValueError, match=r"nope\.toml: not found"):
         load_scenario(tmp_path / "nope.toml")
@@ -122,3 +131,19 @@ def test_a_scenario_file_runs_from_the_cli(tmp_path, capsys):
     r = Results.load(out)
     assert r.scenario == sc
     assert (r["friction_code"] >= 0).all()
+
+
+def test_a_pickled_scenario_brings_its_conditions_to_another_process(tmp_path):
+    """Unpickling (as a Dask worker does) registers the scenario's own conditions first."""
+    import pickle
+    import subprocess
+    import sys
+    own = register(FrictionCondition("test-pickled", 0.3, 0.1, 0.07, 0.4, 0.2, 1.6e-10, "test"))
+    sc = Scenario("pickled", conditions=(own,),
+                  friction=TimeSchedule("dry", (FrictionChange(10.0, "test-pickled"),)))
+    (tmp_path / "s.pkl").write_bytes(pickle.dumps(sc))
+    code = ("import pickle, sys; from contact import condition; "
+            f"sc = pickle.loads(open({str(tmp_path / 's.pkl')!r}, 'rb').read()); "
+            "print(condition('test-pickled').mu0, sc.friction.condition_at(11.0))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["0.07", "test-pickled"]
