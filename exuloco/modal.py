@@ -130,6 +130,9 @@ def running_model(params=None, speed: float = 12.5, notch: int = 8, friction="dr
     Returns
     -------
     LocomotiveModel started in the quasi-static state of that torque (the operating point).
+    Where an axle's adhesion cannot carry its share (a start at low speed), the operating
+    point is the one the creep controller holds: that axle capped at the threshold creep
+    (``build_locomotive(start_creep=)``), as ``simulate`` starts it.
 
     Example
     -------
@@ -138,8 +141,16 @@ def running_model(params=None, speed: float = 12.5, notch: int = 8, friction="dr
     18830
     """
     from drives.envelope import axle_torque
+    from exuloco.parameters import LocomotiveParameters
     torque = float(axle_torque(speed, notch))
-    return build_locomotive(params, friction, torque, speed, **build_options)
+    try:
+        return build_locomotive(params, friction, torque, speed, **build_options)
+    except ValueError as err:
+        if "start_creep" in build_options or "adhesion" not in str(err):
+            raise
+        p = params if params is not None else LocomotiveParameters()
+        return build_locomotive(params, friction, torque, speed, start_creep=p.creep_threshold,
+                                **build_options)
 
 
 def _rhs_jacobians(model, q0, v0, position_step, velocity_step):

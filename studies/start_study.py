@@ -209,7 +209,8 @@ def findings(rows: list[dict]) -> list[str]:
             f"the rail against 45 kN of resistance). AC holds {leaves_ac['mean_effort'] / 1e3:.0f} "
             f"kN and creeps to {leaves_ac['final_speed'] * 3.6:.2f} km/h in "
             f"{leaves_ac['time']:.0f} s; DC's threshold law hunts (the bogies' axles in phase: "
-            "the undamped body-bogie longitudinal mode, Table 1 has no traction-rod damping) "
+            "the bogies' longitudinal mode on their traction rods, which Table 1 leaves "
+            "undamped but for the creep, and the creep no longer damps past the peak) "
             f"and averages {leaves_dc['mean_effort'] / 1e3:.0f} kN, "
             "below the resistance: the train stays. Sanding (`simulate(sanding=True)`) has no "
             "leaf variant yet (no measured sanded-leaf level is public).")

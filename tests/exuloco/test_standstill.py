@@ -228,3 +228,19 @@ def test_the_locomotive_meets_a_grade_ahead_when_it_gets_there():
     a_after = np.polyfit(r.t[near], r["train_speed"][near], 1)[0]
     assert a_after == pytest.approx(expected, rel=2e-3)  # measured 7.1e-4
     assert a_after < 1.5 * a_before  # the grade does act (-0.0175 against -0.0096 m/s^2)
+
+
+def test_the_modal_operating_point_at_low_speed_is_the_capped_one():
+    """At 1 m/s the notch-8 request exceeds the leading axles' adhesion: the modal analysis
+    linearises about the point the controller holds (those axles capped), not a refusal, and
+    the bogies' longitudinal modes there are damped by the creep alone."""
+    from drives.envelope import axle_torque
+    from exuloco.modal import damped_modes, linearize_running, running_model
+    m = running_model(speed=1.0)
+    request = float(axle_torque(1.0, 8))
+    torque = m.initial["torque"]
+    assert torque[0] < 0.8 * request and torque[2] == pytest.approx(request, rel=1e-12)
+    horizontal = [md for md in damped_modes(linearize_running(m)) if "horizontal" in md["label"]]
+    assert len(horizontal) == 2
+    assert all(1.5 < md["frequency"] < 2.2 and 0.03 < md["damping_ratio"] < 0.15
+               for md in horizontal)  # measured 1.76 and 1.91 Hz, 7.0 and 8.5 %
