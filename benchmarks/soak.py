@@ -19,20 +19,14 @@ CHILD = r"""
 import json, resource, sys, time
 import numpy as np
 from exuloco import simulate
-from exuloco.soak import random_scenario
+from exuloco.soak import momentum_balance, random_scenario
 seed, duration, drive, output_step = int(sys.argv[1]), float(sys.argv[2]), sys.argv[3], float(sys.argv[4])
 sc = random_scenario(seed, duration)
 t0 = time.perf_counter()
 r = simulate(sc, drive=drive, output_step=output_step)
 wall = time.perf_counter() - t0
-p = r.params
 v = r["train_speed"]
-resist = np.array([sc.resistance.force(x) for x in v])
-force = r["tangential_force"].sum(axis=1) - resist
-impulse = float(np.trapezoid(force, r.t))
-m = p.total_mass + 4.5e6 + 6 * p.wheelset_spin_inertia / p.wheel_radius ** 2
-change = float(m * (r["vehicle_speed"][-1] - r["vehicle_speed"][0]))
-gross = float(np.trapezoid(np.abs(r["tangential_force"].sum(axis=1)), r.t))
+impulse, change, gross = momentum_balance(r, sc.resistance)
 print(json.dumps({"drive": drive, "duration": duration, "output_step": output_step,
                   "rows": len(r.t), "wall": wall, "solver": r.wall_time,
                   "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,

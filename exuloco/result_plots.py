@@ -17,7 +17,7 @@ import numpy as np  # noqa: E402
 from contact import adhesion_curve, hertz_patch  # noqa: E402
 from contact.wear import N_PER_MM2  # noqa: E402
 from exuloco.io import save_figure  # noqa: E402
-from exuloco.results import CONDITION_NAMES  # noqa: E402
+from exuloco.results import condition_names  # noqa: E402
 
 #: quantity -> (series, scale to edge unit, axis label)
 QUANTITIES = {
@@ -115,7 +115,7 @@ def plot_creep_trajectory(runs: dict, path: Path, axle: int = 0) -> Path:
         patch = hertz_patch(p.static_wheel_load, p.wheel_radius, p.rail_crown_radius,
                             p.youngs_modulus, p.poisson_ratio)
         for code in np.unique(r["friction_code"][:, axle]):
-            name = CONDITION_NAMES[int(code)]
+            name = condition_names()[int(code)]
             if name in drawn:
                 continue
             drawn.add(name)

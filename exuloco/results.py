@@ -36,6 +36,7 @@ import numpy as np
 
 from contact import CONDITIONS, hertz_patch
 from contact.wear import N_PER_MM2, paper_wear_rate, t_gamma_wear_rate, wear_index, wear_regime
+from exuloco.defaults import DEFAULT_MIN_SPEED
 from exuloco.io import atomic_path
 from exuloco.parameters import LocomotiveParameters
 from exuloco.scenario import Scenario
@@ -239,7 +240,7 @@ def integrate(t: np.ndarray, values: np.ndarray, t_start: float, t_end: float) -
 
 def add_wear(series: dict[str, np.ndarray], params: LocomotiveParameters) -> dict[str, np.ndarray]:
     """Derive the wear series from per-axle ``creep``, ``tangential_force`` (axle, N),
-    ``normal_force`` (axle, N), ``friction_code`` (index into CONDITION_NAMES) and
+    ``normal_force`` (axle, N), ``friction_code`` (index into ``condition_names()``) and
     ``vehicle_speed``; returns a new dict with wear_index [Pa], wear_regime, wear_rate [kg/s,
     paper k0] and wear_rate_t_gamma [kg/s] per axle added."""
     out = dict(series)
@@ -261,7 +262,6 @@ def add_wear(series: dict[str, np.ndarray], params: LocomotiveParameters) -> dic
     # the rolled distance rate at the creep law's floor below it: index x speed is then the
     # frictional power F w / A the regularised creep (s = w / max(|V|, v_reg)) implies, so a
     # wheel spinning at standstill wears the rail (rail burn) instead of wearing nothing
-    from exuloco.defaults import DEFAULT_MIN_SPEED
     speed = np.maximum(np.abs(np.asarray(series["vehicle_speed"], dtype=float)),
                        DEFAULT_MIN_SPEED)[:, None]
     out["wear_rate_t_gamma"] = 2 * t_gamma_wear_rate(index, speed, patch.area)

@@ -239,14 +239,6 @@ class Scenario:
             raise ValueError(f"Scenario.description must be a string, got {self.description!r}")
 
     # --- what the run needs -----------------------------------------------------------------
-    def notch_at(self, t: float) -> int:
-        """The throttle notch at time ``t`` [s]."""
-        notch = self.notch
-        for c in self.notch_changes:
-            if c.time <= t:
-                notch = c.notch
-        return notch
-
     def grade_profile(self) -> GradeProfile:
         return GradeProfile(self.grade)
 

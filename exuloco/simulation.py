@@ -30,7 +30,7 @@ from typing import Callable
 import numpy as np
 
 from drives import CreepControllerParameters
-from exuloco.defaults import DEFAULT_STEP
+from exuloco.defaults import DEFAULT_MIN_SPEED, DEFAULT_STEP
 from exuloco.parameters import LocomotiveParameters, parameter_set
 from contact import CONDITIONS
 from exuloco.results import Results, add_wear, condition_names
@@ -243,7 +243,6 @@ def start_creep_limit(chain: TractionChain, speed: float) -> float:
     params = chain.controller_params
     limit = next((getattr(params, name) for name in ("threshold", "set_point", "detection")
                   if hasattr(params, name)), chain.params.creep_threshold)
-    from exuloco.defaults import DEFAULT_MIN_SPEED
     slip_velocity = limit * max(speed, chain.controller_params.speed_floor)
     return slip_velocity / max(speed, DEFAULT_MIN_SPEED)
 

@@ -22,6 +22,20 @@ PATCH_CONDITIONS = ("damp", "polach-wet", "wet", "leaves", "snow", "oil", "tor-f
                     "wet-contaminated")
 
 
+def momentum_balance(r, resistance) -> tuple[float, float, float]:
+    """(impulse of the rail forces less the resistance, change of the train's momentum, gross
+    impulse of the rail forces) [N s] of a run ``r`` (``Results``) on level track with the
+    Davis ``resistance`` and no constant load; the momentum counts the locomotive, the load
+    and the wheels' spin inertia as rolling."""
+    p = r.params
+    resist = np.array([resistance.force(v) for v in r["train_speed"]])
+    traction = r["tangential_force"].sum(axis=1)
+    m = p.total_mass + r.scenario.load_mass + 6 * p.wheelset_spin_inertia / p.wheel_radius ** 2
+    change = m * (r["vehicle_speed"][-1] - r["vehicle_speed"][0])
+    return (float(np.trapezoid(traction - resist, r.t)), float(change),
+            float(np.trapezoid(np.abs(traction), r.t)))
+
+
 def random_scenario(seed: int, duration: float, speed_kmh: float = 45.0,
                     output_notches=(4, 5, 6, 7, 8)) -> Scenario:
     """A train at ``speed_kmh`` with the 4,500 t freight resistance, a notch change every
@@ -41,7 +55,8 @@ def random_scenario(seed: int, duration: float, speed_kmh: float = 45.0,
                                  str(rng.choice(PATCH_CONDITIONS)), round(transition, 3)))
         x += length + float(rng.uniform(300.0, 3000.0))
     return Scenario(f"soak-{seed}", initial_speed=speed_kmh * KMH, duration=float(duration),
-                    notch=8, settling_time=5.0, load_mass=4.5e6, load_force=0.0,
+                    notch=8, settling_time=min(5.0, duration / 2), load_mass=4.5e6,
+                    load_force=0.0,
                     resistance=TrainResistance.freight(4.5e6, 90e3),
                     notch_changes=tuple(notches),
                     friction=TrackSchedule("dry", tuple(patches)),

@@ -221,10 +221,7 @@ class TractionChain:
             if not self.creep_control:
                 raise ValueError("a start cut needs the creep controller (creep_control=True)")
             self.controller.state[0] = cut
-        command = np.empty(self.axles)
-        for g in self._group_index:  # one actuator per group: the group's worst cut
-            command[g] = request * self.load_shares[g] * (1.0 - float(cut[g].max()))
-        self.command = command
+        self.command = self._group_command(request, cut)
         omega_m = self._gear * np.asarray(angular_speed, float)
         self.x = self.circuit.initial_state(self.command, omega_m)
         self.t = 0.0
@@ -255,11 +252,16 @@ class TractionChain:
         self.cut = ctl.cut.copy()
         if self._per_axle:
             self.command = self.request * self.load_shares * (1.0 - self.cut)
-        else:  # one actuator per group: the group's worst cut for all its axles
-            command = np.empty(self.axles)
-            for g in self._group_index:
-                command[g] = self.request * self.load_shares[g] * (1.0 - float(self.cut[g].max()))
-            self.command = command
+        else:
+            self.command = self._group_command(self.request, self.cut)
+
+    def _group_command(self, request: float, cut) -> np.ndarray:
+        """Motor torque commands [N m]: one actuator per group, the group's worst cut for all
+        its axles."""
+        command = np.empty(self.axles)
+        for g in self._group_index:
+            command[g] = request * self.load_shares[g] * (1.0 - float(cut[g].max()))
+        return command
 
     def advance(self, t_end: float, speed: float, angular_speed) -> np.ndarray:
         """Integrate from ``self.t`` to ``t_end`` with the mechanics of the step start; return

@@ -33,7 +33,7 @@ from scipy.optimize import brentq  # noqa: E402
 from contact import hertz_patch, peak_adhesion, polach_force  # noqa: E402
 from contact.wear import paper_wear_rate, wear_index  # noqa: E402
 from exuloco.io import save_figure, write_text  # noqa: E402
-from exuloco.results import CONDITION_NAMES  # noqa: E402
+from exuloco.results import condition_names  # noqa: E402
 
 SCENARIOS = ("dry-wet-dry-polach", "dry-wet-dry")
 DRIVES = ("ac", "dc")
@@ -61,7 +61,7 @@ def metrics(r) -> dict:
     patch = hertz_patch(p.static_axle_load / 2, p.wheel_radius, p.rail_crown_radius,
                         p.youngs_modulus, p.poisson_ratio)
     v = float(speed[settled].mean())
-    mu_peak = np.array([peak_adhesion(v, name, patch)[1] for name in CONDITION_NAMES])
+    mu_peak = np.array([peak_adhesion(v, name, patch)[1] for name in condition_names()])
     available = (mu_peak[np.asarray(r["friction_code"], int)] * r["normal_force"]).sum(axis=1)
     slip_power = (force * r["creep"] * speed[:, None]).sum(axis=1)
     creep = r["creep"][settled]

@@ -7,7 +7,7 @@ import pytest
 from exuloco import simulate
 from exuloco.cases import cut
 from exuloco.scenario import scenario
-from exuloco.soak import random_scenario
+from exuloco.soak import momentum_balance, random_scenario
 
 
 @pytest.mark.parametrize("drive", ["dc", "ac", "dc-series"])
@@ -42,14 +42,7 @@ def _soak(drive, duration=3600.0, seed=2026):
     sc = random_scenario(seed, duration)
     r = simulate(sc, drive=drive, output_step=0.05)
     assert r.t[-1] == pytest.approx(duration)
-    p = r.params
-    v = r["train_speed"]
-    resist = np.array([sc.resistance.force(x) for x in v])
-    force = r["tangential_force"].sum(axis=1) - resist
-    impulse = np.trapezoid(force, r.t)
-    m = p.total_mass + 4.5e6 + 6 * p.wheelset_spin_inertia / p.wheel_radius ** 2
-    change = m * (r["vehicle_speed"][-1] - r["vehicle_speed"][0])
-    gross = np.trapezoid(np.abs(r["tangential_force"].sum(axis=1)), r.t)
+    impulse, change, gross = momentum_balance(r, sc.resistance)
     assert abs(impulse - change) < 0.01 * gross, (impulse, change, gross)
     assert np.all(np.isfinite(r["creep"])) and np.abs(r["creep"]).max() < 0.5
     return r
