@@ -30,3 +30,16 @@ def assert_fields_match(template, fields: dict) -> None:
     assert used - set(fields) == set(), "template fields numbers() does not compute"
     assert set(fields) - used == set(), "computed fields the template does not use"
     assert all(isinstance(v, str) for v in fields.values())
+
+
+def assert_template_shipped(folder: str) -> None:
+    """``studies/<folder>/report.md.in`` matches one of pyproject.toml's package-data globs for
+    ``studies`` (so a wheel carries it)."""
+    import tomllib
+    from fnmatch import fnmatch
+
+    root = Path(__file__).resolve().parents[2]
+    data = tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]
+    globs = data["package-data"]["studies"]
+    assert (root / "studies" / folder / "report.md.in").is_file()
+    assert any(fnmatch(f"{folder}/report.md.in", g) for g in globs), globs

@@ -5,12 +5,11 @@ the report."""
 import re
 import subprocess
 import sys
-import tomllib
 from importlib.resources import files
 from pathlib import Path
 
 import pytest
-from template_checks import assert_fields_match, imports
+from template_checks import assert_fields_match, assert_template_shipped, imports
 
 from exuloco.inputs.parameters import PARAMETER_SETS, TABLE2_SET
 from studies.modal import KMH, identification, report
@@ -44,8 +43,7 @@ def test_a_missing_field_fails_the_fill(computed):
 
 def test_the_template_ships_with_the_package():
     assert (files("studies.modal") / report.TEMPLATE).is_file()
-    data = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
-    assert "modal/*.md.in" in data["package-data"]["studies"]
+    assert_template_shipped("modal")
 
 
 # ---- (b) the analysis does not import the report -------------------------------------------

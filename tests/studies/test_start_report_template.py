@@ -11,7 +11,7 @@ from importlib.resources import files
 from pathlib import Path
 
 import pytest
-from template_checks import assert_fields_match, imports
+from template_checks import assert_fields_match, assert_template_shipped, imports
 
 from studies.start import analysis, report
 
@@ -70,7 +70,7 @@ def test_a_missing_field_fails_the_fill(computed):
 def test_the_template_ships_with_the_package():
     assert (files("studies.start") / report.TEMPLATE).is_file()
     pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
-    assert "start/*.md.in" in pyproject["tool"]["setuptools"]["package-data"]["studies"]
+    assert_template_shipped("start")
     studies = pyproject["project"]["entry-points"]["exuloco.studies"]
     assert studies["start"] == "studies.start:write_report"
 

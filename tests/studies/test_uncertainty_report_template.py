@@ -11,7 +11,7 @@ from importlib.resources import files
 from pathlib import Path
 
 import pytest
-from template_checks import assert_fields_match, imports
+from template_checks import assert_fields_match, assert_template_shipped, imports
 
 from studies.uncertainty import analysis, report
 
@@ -47,8 +47,7 @@ def test_a_missing_field_fails_the_fill(computed):
 def test_the_template_ships_with_the_package():
     assert (files("studies.uncertainty") / report.TEMPLATE).is_file()
     pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
-    data = pyproject["tool"]["setuptools"]
-    assert "uncertainty/*.md.in" in data["package-data"]["studies"]
+    assert_template_shipped("uncertainty")
     studies = pyproject["project"]["entry-points"]["exuloco.studies"]
     assert studies["uncertainty"] == "studies.uncertainty:write_report"
 
