@@ -65,12 +65,14 @@ class MainAlternatorParameters(Parameters):
         1400.0,
         "V",
         "assumed: the rectified alternator's ceiling; full field reaches top speed "
-        "(115 km/h needs 1346 V at 347 A per motor) with a small margin",
+        "(115 km/h needs 1362 V: 1346 V at the motors, 347 A each, and the 17 V commutation "
+        "drop) with a small margin",
         0.0,
         1e5,
-        plausible=(1350.0, 1700.0),
-        evidence="bounded below by the 1346 V that 115 km/h needs at full field (347 A per "
-        "motor); no public AR11 ceiling (the TA17-CA6's 2600-3000 V DC, daulatram.com supplier "
+        plausible=(1365.0, 1700.0),
+        evidence="bounded below by the 1362 V that 115 km/h needs at full field (1346 V at the "
+        "motors, 347 A each, and the rectifier's 17 V commutation drop; "
+        "drives.ratings.series_ceiling_ratio scales it with the motor); no public AR11 ceiling (the TA17-CA6's 2600-3000 V DC, daulatram.com supplier "
         "data, feeds inverters, not DC motors); upper a quarter above that need [I]",
         affects="the bus voltage ceiling: top speed at full field, the current the motors draw at "
         "high speed; initial_state's feasibility check",

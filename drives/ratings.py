@@ -131,18 +131,48 @@ def _ac_bogie(k: RatingRatios) -> dict:
     return {**_induction(k), **_scaled(TorqueTrimParameters, {"floor_torque": k.torque})}
 
 
-def _series_top_voltage(motor, envelope: EnvelopeParameters) -> float:
-    """The terminal voltage [V] a series motor needs at full field to carry the envelope's
-    request at the maximum speed."""
-    from drives.series_motor import current_for_torque
+def _series_top_emf(options: dict, envelope: EnvelopeParameters) -> float:
+    """The alternator EMF [V] the dc-series circuit with ``options`` needs to carry
+    ``envelope``'s notch-8 request at the maximum speed: its own steady state there (the
+    motors at full field, their IR drop and the rectifier's commutation drop), the ceiling
+    lifted out of the way."""
+    import numpy as np
 
-    speed = envelope.top_motor_speed
-    torque = float(motor_torque(0.999 * envelope.max_speed, 8, envelope)) / envelope.gear_efficiency
-    current = float(current_for_torque(motor, torque))
-    return motor.flux_constant_at(current) * speed + motor.resistance * current
+    from drives.circuits import make_circuit
+
+    circuit = make_circuit("dc-series", options={**options, "max_emf": 9e4})
+    speed = 0.999 * envelope.max_speed
+    request = float(motor_torque(speed, 8, envelope))
+    omega = np.full(circuit.axles, speed / envelope.wheel_radius * envelope.gear_ratio)
+    return float(circuit.initial_state(np.full(circuit.axles, request), omega)[-1])
 
 
-def _dc_series(k: RatingRatios, envelope: EnvelopeParameters) -> dict:
+def _motor_fields(cls, given: dict) -> dict:
+    """The fields of ``given`` that ``cls`` has."""
+    names = {f.name for f in dataclasses.fields(cls)}
+    return {name: value for name, value in given.items() if name in names}
+
+
+def series_ceiling_ratio(fields: dict, envelope: EnvelopeParameters = REFERENCE) -> float:
+    """The alternator EMF the dc-series circuit with ``fields`` (series-motor and alternator
+    fields over the defaults) needs at the maximum speed of ``envelope``, over what the
+    default circuit needs on the GT46C-ACe (1362 V) [1]. ``MainAlternatorParameters.max_emf``
+    x this keeps the default ceiling's margin over the need (1400 V over 1362 V): an
+    alternator is sized for the motors it feeds, so a motor that needs more voltage at the top
+    speed (a lower knee, more resistance) gets a ceiling in proportion.
+
+    >>> series_ceiling_ratio({})
+    1.0
+    >>> round(series_ceiling_ratio({"saturation_current": 525.0,
+    ...     "saturated_flux_constant": 12.12}), 3)     # more saturated, same rating
+    1.116
+    """
+    if not fields and envelope == REFERENCE:
+        return 1.0
+    return _series_top_emf(fields, envelope) / _series_top_emf({}, REFERENCE)
+
+
+def _dc_series(k: RatingRatios, envelope: EnvelopeParameters, given: dict) -> dict:
     from drives.dc_series import MainAlternatorParameters
     from drives.series_motor import SeriesMotorParameters
 
@@ -160,28 +190,41 @@ def _dc_series(k: RatingRatios, envelope: EnvelopeParameters) -> dict:
             "field_inductance": 1 / current,
         },
     )
-    need = _series_top_voltage(SeriesMotorParameters(**motor), envelope) / _series_top_voltage(
-        SeriesMotorParameters(), REFERENCE
+    alternator = _scaled(
+        MainAlternatorParameters,
+        {"max_motor_current": current * k.short_time, "commutation_resistance": 1 / current},
     )
-    return {
-        **motor,
-        **_scaled(
-            MainAlternatorParameters,
-            {
-                "max_motor_current": current * k.short_time,
-                "commutation_resistance": 1 / current,
-                "max_emf": need,
-            },
-        ),
+    derived = {} if k == _UNIT else {**motor, **alternator}
+    # the ceiling in proportion to what the circuit as built (derived, then the user's fields)
+    # needs at the maximum speed; a ceiling the user gives is kept as given
+    own = {
+        **derived,
+        **_motor_fields(SeriesMotorParameters, given),
+        **_motor_fields(MainAlternatorParameters, given),
     }
+    own.pop("max_emf", None)
+    need = series_ceiling_ratio(own, envelope)
+    if need != 1.0 and "max_emf" not in given:
+        derived.update(_scaled(MainAlternatorParameters, {"max_emf": need}))
+    return derived
 
 
-def derive_options(kind: str, envelope: EnvelopeParameters) -> dict:
+_UNIT = RatingRatios(1.0, 1.0, 1.0, 1.0, 1.0)
+
+
+def derive_options(kind: str, envelope: EnvelopeParameters, given: dict | None = None) -> dict:
     """The parameter overrides {field: value} of circuit ``kind``'s components that fit its
     motors and converters to ``envelope`` (the module's rules); {} for the reference itself.
-    A field a user sets (``drive_params``) is applied over these."""
+
+    ``given`` are the fields a user sets (``drive_params``), applied over these by the caller.
+    They matter to one rule: the ``"dc-series"`` alternator ceiling follows the series motor
+    as given (``series_ceiling_ratio``), unless ``max_emf`` itself is given.
+    """
+    given = given or {}
     k = ratios(envelope)
-    if all(v == 1.0 for v in dataclasses.astuple(k)):
+    if kind == "dc-series":
+        return _dc_series(k, envelope, given)
+    if k == _UNIT:
         return {}
     if kind == "dc":
         return _dc(k)
@@ -189,8 +232,6 @@ def derive_options(kind: str, envelope: EnvelopeParameters) -> dict:
         return _induction(k)
     if kind == "ac-bogie":
         return _ac_bogie(k)
-    if kind == "dc-series":
-        return _dc_series(k, envelope)
     raise KeyError(f"no rating rule for drive {kind!r}; rules: dc, ac, ac-bogie, dc-series")
 
 
@@ -206,18 +247,26 @@ def check_top_speed(circuit, envelope: EnvelopeParameters, where: str = "") -> N
     commands = np.full(circuit.axles, request)
     try:
         torque = np.asarray(circuit.torque(circuit.initial_state(commands, omega)), float)
+        delivered = f"it delivers {float(torque.min()):.0f} N m"
         short = not np.all(torque >= 0.99 * request)
-    except (ValueError, ArithmeticError):
-        short, torque = True, np.zeros(1)
+    except (ValueError, ArithmeticError) as error:
+        short, delivered = True, f"it has no steady state there ({error})"
     if short:
         power = request * omega[0] * circuit.axles
         raise ValueError(
             f"{where}drive {getattr(circuit, 'name', '?')!r} cannot carry the rated power at the "
             f"maximum speed: {power / 1e3:.0f} kW at {envelope.max_speed * 3.6:.1f} km/h needs "
-            f"{request:.0f} N m per motor, it delivers {float(torque.min()):.0f} N m; check "
+            f"{request:.0f} N m per motor, {delivered}; check "
             "max_speed, net_traction_power, gear_ratio and the circuit's voltage "
             "(dc_link_voltage, max_emf)"
         )
 
 
-__all__ = ["RatingRatios", "REFERENCE", "check_top_speed", "derive_options", "ratios"]
+__all__ = [
+    "RatingRatios",
+    "REFERENCE",
+    "check_top_speed",
+    "derive_options",
+    "ratios",
+    "series_ceiling_ratio",
+]

@@ -54,12 +54,28 @@ CONTINUOUS_CURRENT = 1050.0
 SATURATION_CURRENT = 1050.0
 
 
+def fitted_flux_constant(
+    saturation_current: float,
+    continuous_current: float = CONTINUOUS_CURRENT,
+    continuous_torque: float = CONTINUOUS_TORQUE,
+) -> float:
+    """Froehlich's K_s [V s/rad] that gives ``continuous_torque`` [N m] at
+    ``continuous_current`` [A] with the knee ``saturation_current`` [A]:
+    K_s = (T_c / I_c)(1 + I_k / I_c). The rule of ``saturated_flux_constant``'s default: a
+    knee moved this way changes the curve's shape, not the motor's rating.
+
+    >>> round(fitted_flux_constant(1050.0), 2), round(fitted_flux_constant(525.0), 2)
+    (16.16, 12.12)
+    """
+    return continuous_torque / continuous_current * (1.0 + saturation_current / continuous_current)
+
+
 @dataclass(frozen=True)
 class SeriesMotorParameters(Parameters):
     """Series-wound DC traction motor (one per axle), SI units."""
 
     saturated_flux_constant: float = param(
-        CONTINUOUS_TORQUE / CONTINUOUS_CURRENT**2 * (SATURATION_CURRENT + CONTINUOUS_CURRENT),
+        fitted_flux_constant(SATURATION_CURRENT),
         "V s/rad",
         "derived: Froehlich K_s with K(1050 A) = 8486 N m / 1050 A = 8.082 V s/rad "
         "(the continuous effort's motor torque at the continuous current)",

@@ -256,7 +256,10 @@ class TractionChain:
         self.envelope = p.envelope()
         # the motors and converters fitted to the locomotive's ratings (``drives.ratings``),
         # what the user sets over them; refused here if they cannot carry the top speed
-        self.drive_params = {**derive_options(self.kind, self.envelope), **(drive_params or {})}
+        self.drive_params = {
+            **derive_options(self.kind, self.envelope, drive_params),
+            **(drive_params or {}),
+        }
         self.circuit = circuits.make_circuit(
             self.kind, self.axles, fidelity, substep, integrator, self.drive_params
         )

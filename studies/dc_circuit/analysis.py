@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from concurrent.futures import ProcessPoolExecutor
 
+from drives.series_motor import fitted_flux_constant
 from exuloco import simulate
 from exuloco.inputs.scenario import scenario
 from studies.wear_study import dominant_frequency, settling_time
@@ -24,7 +25,7 @@ CASES = (
     ("excitation 1 s", {"excitation_time_constant": 1.0}),
     (
         "knee 525 A (more saturated)",
-        {"saturation_current": 525.0, "saturated_flux_constant": 8486 / 1050**2 * 1575},
+        {"saturation_current": 525.0, "saturated_flux_constant": fitted_flux_constant(525.0)},
     ),
     ("motor R 0.04 ohm", {"armature_resistance": 0.027, "field_resistance": 0.013}),
     ("motor R 0.02 ohm", {"armature_resistance": 0.013, "field_resistance": 0.007}),

@@ -263,8 +263,45 @@ def _cases(factors, X) -> dict:
     return cases
 
 
+#: how the fields that depend on sampled ones follow them, as the report states it
+RULES = (
+    "follow their rules; on 'dc-series' the series motor's K_s is fitted to each sampled knee "
+    "(the same torque at the continuous current: drives.series_motor.fitted_flux_constant), "
+    "and the sampled MainAlternatorParameters.max_emf is the default motor's ceiling: each run's "
+    "ceiling keeps that margin over its own motor's top-speed need "
+    "(drives.ratings.series_ceiling_ratio), as an alternator is sized for its motors"
+)
+
+
 def _overrides(factors, row, drive) -> dict:
-    return {f.override: float(v) for f, v in zip(factors, row) if f.applies(drive)}
+    o = {f.override: float(v) for f, v in zip(factors, row) if f.applies(drive)}
+    return follow_rules(o) if drive == "dc-series" else o
+
+
+def follow_rules(overrides: dict) -> dict:
+    """A dc-series case's overrides with the fields that follow sampled ones (``RULES``).
+
+    >>> o = follow_rules({"drive.saturation_current": 525.0, "drive.max_emf": 1400.0})
+    >>> round(o["drive.saturated_flux_constant"], 2), round(o["drive.max_emf"])
+    (12.12, 1562)
+    """
+    from drives.dc_series import MainAlternatorParameters
+    from drives.ratings import series_ceiling_ratio
+    from drives.series_motor import SeriesMotorParameters, fitted_flux_constant
+
+    o = dict(overrides)
+    knee = o.get("drive.saturation_current")
+    if knee is not None and "drive.saturated_flux_constant" not in o:
+        o["drive.saturated_flux_constant"] = fitted_flux_constant(knee)
+    if "drive.max_emf" in o:
+        names = {
+            f.name
+            for cls in (SeriesMotorParameters, MainAlternatorParameters)
+            for f in dataclasses.fields(cls)
+        } - {"max_emf"}
+        circuit = {k[6:]: v for k, v in o.items() if k.startswith("drive.") and k[6:] in names}
+        o["drive.max_emf"] *= series_ceiling_ratio(circuit)
+    return o
 
 
 def _case_key(o: dict) -> str:
@@ -452,7 +489,7 @@ def _analyse(
         "not_sampled": {
             **{f"{k}.*": v for k, v in NOT_SAMPLED.items()},
             **NOT_ACTING,
-            "derived fields": "follow their rules",
+            "derived fields": RULES,
         },
         "study_ranges": {
             k: {"low": lo, "high": hi, "why": why} for k, (lo, hi, why) in STUDY_RANGES.items()

@@ -12,7 +12,11 @@ from drives import EnvelopeParameters, InductionMotorParameters, rated_point, tr
 from drives.circuits import COMPONENTS, make_circuit, split_parameters
 from drives.dc_motor import DCMotorParameters
 from drives.ratings import check_top_speed, derive_options, ratios
-from drives.series_motor import SeriesMotorParameters, current_for_torque
+from drives.series_motor import (
+    SeriesMotorParameters,
+    current_for_torque,
+    fitted_flux_constant,
+)
 
 KINDS = ("dc", "ac", "ac-bogie", "dc-series")
 # a heavier, slower-geared unit (the AC4400CW's published ratings, 4400 hp, 180 000 / 145 000
@@ -123,6 +127,61 @@ def test_a_link_too_low_for_the_top_speed_is_refused():
     ):
         check_top_speed(
             make_circuit("ac", options={"dc_link_voltage": 1200.0}), EnvelopeParameters()
+        )
+
+
+def _top_speed_emf(kind_options: dict, envelope=None) -> tuple[float, float]:
+    """(the alternator EMF the dc-series circuit's own steady state needs at the maximum
+    speed, its max_emf) with ``kind_options`` over the reference circuit."""
+    e = envelope or EnvelopeParameters()
+    circuit = make_circuit("dc-series", options={**kind_options, "max_emf": 5e4})
+    speed = 0.999 * e.max_speed
+    request = tractive_effort(speed, 8, e) / 6 * e.wheel_radius / e.gear_ratio
+    omega = np.full(6, speed / e.wheel_radius * e.gear_ratio)
+    emf = float(circuit.initial_state(np.full(6, request), omega)[-1])
+    options = {**kind_options, **derive_options("dc-series", e, kind_options)}
+    return emf, make_circuit("dc-series", options=options).alternator.max_emf
+
+
+# a more saturated motor of the same rating (knee at half the continuous current), and a
+# hotter, more resistive one: each needs more voltage at the top speed than the default
+MOTORS = {
+    "knee 525 A": {
+        "saturation_current": 525.0,
+        "saturated_flux_constant": fitted_flux_constant(525.0),
+    },
+    "R 0.04 ohm": {"armature_resistance": 0.027, "field_resistance": 0.013},
+}
+
+
+@pytest.mark.parametrize("motor", MOTORS.values(), ids=MOTORS)
+def test_the_alternator_ceiling_keeps_its_margin_over_an_overridden_motor(motor):
+    """The ceiling follows the motor a user sets: its margin over the top-speed need, measured
+    by the circuit's own steady state (which includes the commutation drop the rule leaves
+    out), is the default motor's, and the circuit carries the rated power there."""
+    need, ceiling = _top_speed_emf(motor)
+    need_0, ceiling_0 = _top_speed_emf({})
+    assert need > need_0
+    assert ceiling / need == pytest.approx(ceiling_0 / need_0, rel=0.01)
+    options = {**motor, **derive_options("dc-series", EnvelopeParameters(), motor)}
+    check_top_speed(make_circuit("dc-series", options=options), EnvelopeParameters())
+
+
+def test_a_ceiling_set_by_hand_is_kept_and_refused_when_too_low():
+    motor = {**MOTORS["knee 525 A"], "max_emf": 1400.0}
+    assert derive_options("dc-series", EnvelopeParameters(), motor) == {}
+    with pytest.raises(ValueError, match=r"no steady state there.*EMF of \d+ V.*max_emf = 1400"):
+        check_top_speed(make_circuit("dc-series", options=motor), EnvelopeParameters())
+
+
+def test_the_knee_rule_keeps_the_rating():
+    """Froehlich's K_s fitted to the knee gives the same torque at the continuous current."""
+    for knee in (400.0, 525.0, 1050.0, 1150.0):
+        m = SeriesMotorParameters(
+            saturation_current=knee, saturated_flux_constant=fitted_flux_constant(knee)
+        )
+        assert m.flux_constant_at(m.continuous_current) * m.continuous_current == pytest.approx(
+            SeriesMotorParameters().continuous_torque, rel=1e-12
         )
 
 

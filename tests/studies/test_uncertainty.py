@@ -121,3 +121,37 @@ def test_summary_and_report_on_a_model_of_known_answer(tmp_path, monkeypatch):
     assert (tmp_path / "sobol.png").stat().st_size > 5000
     json.dumps(summary)  # plain data
     assert not math.isnan(summary["wall_time_s"])
+
+
+def test_every_corner_of_the_series_circuits_sampled_box_carries_the_top_speed():
+    """The dc-series factors that set the top-speed voltage, at every corner of their study
+    ranges, give a circuit the ratings check accepts once the dependent fields follow their
+    rules (K_s fitted to the knee, the ceiling's margin kept over the motor's need); without
+    the rules the low-knee corners are refused."""
+    import itertools
+
+    from drives.circuits import make_circuit
+    from drives.envelope import EnvelopeParameters
+    from drives.ratings import check_top_speed
+    from studies.uncertainty.analysis import follow_rules
+
+    keys = (
+        "SeriesMotorParameters.saturation_current",
+        "SeriesMotorParameters.armature_resistance",
+        "SeriesMotorParameters.field_resistance",
+        "MainAlternatorParameters.commutation_resistance",
+        "MainAlternatorParameters.max_emf",
+    )
+    factors = {f.key: f for f in u.screened_factors()}
+    assert set(keys) <= set(factors)
+    refused_without_rules = 0
+    for corner in itertools.product(*((factors[k].low, factors[k].high) for k in keys)):
+        o = {factors[k].override: v for k, v in zip(keys, corner)}
+        options = {k.removeprefix("drive."): v for k, v in follow_rules(o).items()}
+        check_top_speed(make_circuit("dc-series", options=options), EnvelopeParameters())
+        raw = {k.removeprefix("drive."): v for k, v in o.items()}
+        try:
+            check_top_speed(make_circuit("dc-series", options=raw), EnvelopeParameters())
+        except ValueError:
+            refused_without_rules += 1
+    assert refused_without_rules > 0
