@@ -33,11 +33,10 @@ What is cached where
   disabled), or no writable folder: the stepper is compiled in the process, once (about
   1.5 s), and not stored.
 
-A known limit of numba's own cache, not of this module: a kernel's cache is refreshed when its
-own file changes, not when a compiled function it calls in another file does (an edit to
-``drives/series_motor.py`` leaves ``series_circuit_rates``' cache as it was, and a new
-stepper links that). Delete the ``__pycache__/*.nbi`` files, or ``NUMBA_CACHE_DIR``, after
-such an edit.
+numba's own cache refreshes a kernel when its own file changes, not when a compiled function
+it calls in another file does; ``drives._kernel.kernel`` removes a package's cached kernels
+when any of its source files changed (``refresh_cache``), so the kernels a new stepper links
+are current.
 
 Example
 -------

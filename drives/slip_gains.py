@@ -98,7 +98,7 @@ DESIGNED_GAINS = {
         3556.81,
         DESIGN_SPEED,
         "the excitation's 0.3 s lag leaves at most 5.5 rad/s for a 60 deg margin at the design "
-        "point; 1.5 rad/s, the issue's trial value, with the zero placed for the slowest wheel "
+        "point; 1.5 rad/s, a trial crossover well below that limit, with the zero placed for the slowest wheel "
         "(115 km/h: the series motors' stiffness is the wheel's only damping at the peak)",
     ),
     "ac-bogie": LoopGains(

@@ -392,6 +392,11 @@ class LocomotiveModel:
             t, float(speed), np.array(omega), np.array(creep), np.array(normal), np.array(pos)
         )
 
+    def apply_torque(self, torque) -> None:
+        """Apply the wheel torques ``torque`` [N m, one per axle] from now on (the torque hook
+        replaces them at the next step); used by the statics and to start a run."""
+        self._apply_torque(torque)
+
     def current_state(self) -> ModelState:
         sd = self.mbs.systemData
         return self.state_from_coordinates(

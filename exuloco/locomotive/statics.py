@@ -141,7 +141,7 @@ def _set_initial_state(
         torque0 = np.asarray(model._torque_func(0.0, state), float)
     torque0 = np.asarray(torque0, float).copy()
     requested = torque0.copy()
-    model._apply_torque(torque0)
+    model.apply_torque(torque0)
     model._static = True  # the hook is not asked again while the start is solved
     try:
         _push_variables(model, 0.0, q, v)
@@ -149,7 +149,7 @@ def _set_initial_state(
         if equilibrium and (np.any(torque0 != 0) or loaded):
             if start_creep is not None:
                 torque0 = _start_torque(model, V0, torque0, start_creep, q, v)
-                model._apply_torque(torque0)
+                model.apply_torque(torque0)
             warm = model.initial.pop("warm", None)
             try:
                 q, v, info = _quasi_static(model, V0, torque0, q, v, warm=warm)
@@ -225,7 +225,7 @@ def _start_torque(model, V0, torque, start_creep, q, v) -> np.ndarray:
     base = np.minimum(torque, hold(np.full(N_AXLES, model.initial["contact_preload"])) * R)
     probes = []
     for share in (0.25, 0.5):
-        model._apply_torque(share * base)
+        model.apply_torque(share * base)
         qq, vv, info = _quasi_static(model, V0, share * base, q, v)
         probes.append(
             (share * np.sum(base) / R, model.state_from_coordinates(0.0, qq, vv).normal_force)
@@ -250,7 +250,7 @@ def _start_torque(model, V0, torque, start_creep, q, v) -> np.ndarray:
             warm = warm0  # rising side of the flat low-speed curves
             for f in (0.25, 0.5, 0.75, 1.0):
                 target = 0.5 * base + f * (capped - 0.5 * base)
-                model._apply_torque(target)
+                model.apply_torque(target)
                 warm = _quasi_static(model, V0, target, q, v, warm=warm)[2]["warm"]
             model.initial["warm"] = warm
             return capped
@@ -269,11 +269,11 @@ def _continued(model, V0, torque, q, v):
     warm = None
     try:
         for fraction in CONTINUATION:
-            model._apply_torque(fraction * torque)
+            model.apply_torque(fraction * torque)
             qq, vv, info = _quasi_static(model, V0, fraction * torque, q, v, warm=warm)
             warm = info["warm"]
     finally:
-        model._apply_torque(torque)
+        model.apply_torque(torque)
     return qq, vv, info
 
 

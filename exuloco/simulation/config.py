@@ -128,6 +128,30 @@ class TractionConfig:
         """
         return dataclasses.replace(self, **changes)
 
+    @classmethod
+    def from_dict(cls, data: dict) -> TractionConfig:
+        """The config of ``to_dict``'s plain values (a controller's field dict back into its
+        law's parameter object: ``data["controller_law"]`` names the law, as
+        ``Results.save`` stores it; a sanding field dict is taken as it is).
+
+        Parameters
+        ----------
+        data : dict
+            ``to_dict()``'s output, with ``"controller_law"`` where the controller was a
+            parameter object.
+
+        Examples
+        --------
+        >>> c = TractionConfig("ac", controller="pi", controller_params={"gains": "paper"})
+        >>> TractionConfig.from_dict(c.to_dict()) == c
+        True
+        """
+        values = dict(data)
+        law = values.pop("controller_law", None)
+        if isinstance(values.get("controller"), dict):
+            values["controller"] = CONTROLLERS[law][0](**values["controller"])
+        return cls(**values)
+
     def to_dict(self) -> dict:
         """Plain values (a controller or sanding parameter object as its field dict)."""
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}

@@ -46,6 +46,7 @@ from exuloco.defaults import AXLES, DEFAULT_MIN_SPEED
 from exuloco.inputs.parameters import LocomotiveParameters
 from exuloco.inputs.scenario import Scenario
 from exuloco.io import atomic_path, fsync_folder
+from exuloco.simulation.config import TractionConfig
 
 #: the phase of a scenario without phases: the whole run after settling
 WHOLE_RUN = "whole run"
@@ -99,6 +100,9 @@ class Results:
     undelivered, over_rating : list
         The stretches where the motors delivered less than commanded, and where a DC motor
         stayed above its continuous current longer than its short-time rating allows.
+    config : TractionConfig or None
+        The traction options as given (None for a run saved before they were stored); the
+        fields above are what they resolved to (e.g. ``slip_control`` None -> "axle").
     """
 
     t: np.ndarray
@@ -124,6 +128,10 @@ class Results:
     #: the stretches where a DC motor stayed above its continuous current for longer than its
     #: short-time rating allows (``exuloco.simulation.plausibility.over_rating``)
     over_rating: list = field(default_factory=list)
+    #: the traction options the run was made with (``TractionConfig``; None for a run saved
+    #: before they were stored): ``simulate(r.scenario, params=r.params, config=r.config)``
+    #: runs it again
+    config: TractionConfig | None = None
 
     def __getitem__(self, name: str) -> np.ndarray:
         try:
@@ -329,6 +337,7 @@ class Results:
             "undelivered": list(self.undelivered),
             "over_rating": list(self.over_rating),
             "friction_names": list(condition_names()),
+            **({} if self.config is None else {"config": _config_dict(self)}),
         }
 
     def save(self, directory, format: str = "npz") -> Path:
@@ -446,7 +455,17 @@ class Results:
             meta.get("gains", "paper"),
             meta.get("undelivered", []),
             meta.get("over_rating", []),
+            TractionConfig.from_dict(meta["config"]) if "config" in meta else None,
         )
+
+
+def _config_dict(r: Results) -> dict:
+    """The run's ``TractionConfig`` as plain values, naming the law of a controller given as
+    a parameter object (``TractionConfig.from_dict`` builds it back)."""
+    data = r.config.to_dict()
+    if isinstance(data["controller"], dict):
+        data["controller_law"] = r.controller
+    return data
 
 
 def _run_id(t: np.ndarray, series: dict, meta: dict) -> str:

@@ -43,12 +43,9 @@ from exuloco.inputs.parameters import LocomotiveParameters, parameter_set
 from exuloco.inputs.scenario import Scenario, TimeSchedule
 from exuloco.inputs.scenario import scenario as _preset
 from exuloco.simulation.config import TractionConfig
+from exuloco.simulation.recorder import Recorder, SimulationDiverged
 from exuloco.simulation.results import Results, add_wear, condition_names
 from exuloco.simulation.traction import TractionChain
-
-
-class SimulationDiverged(RuntimeError):
-    """A run diverged or produced NaN; the message names the time, the axle and the quantity."""
 
 
 def _check_step(name: str, value: float, low: float, high: float) -> float:
@@ -192,54 +189,8 @@ def simulate(
     drive_params, controller_params = config.drive_params, config.controller_params
     fidelity = config.fidelity
 
-    record: list = []  # one row per output_step (memory: duration / output_step rows)
-    inverse_step = 1.0 / step
-    latest: list = [None]
-    failure: list = []
-    interrupted: list = []
-    report = {"next": 0.0}
-
-    def hook(t, state):
-        if t <= chain.t + 1e-12:  # the start, or a repeated call within a step
-            return chain.torque
-        try:
-            if not float(np.max(np.abs(state.creep))) <= max_creep:  # NaN fails it too
-                axle = next(i for i, c in enumerate(state.creep) if not abs(c) <= max_creep)
-                raise SimulationDiverged(
-                    f"creep on axle {axle + 1} = {float(state.creep[axle]):.4g} (limit {max_creep}) at "
-                    f"t = {chain.t:.6g} s: the run diverged"
-                )
-            if every == 1 or round(chain.t * inverse_step) % every == 0:
-                record.append(
-                    (
-                        chain.t,
-                        chain.x.copy(),
-                        chain.request,
-                        chain.command.copy(),
-                        chain.cut.copy(),
-                        chain.sanded.copy(),
-                    )
-                )
-            else:  # the step start's state, kept for the final row (advance replaces them)
-                latest[0] = (
-                    chain.t,
-                    chain.x,
-                    chain.request,
-                    chain.command,
-                    chain.cut,
-                    chain.sanded,
-                )
-            torque = chain.advance(t, state.speed, state.angular_speed)
-            if progress is not None and t >= report["next"]:
-                progress(t, sc.duration)
-                report["next"] = t + 0.5
-        except (SimulationDiverged, FloatingPointError) as err:
-            failure.append(SimulationDiverged(str(err)))
-            raise failure[-1] from err
-        except KeyboardInterrupt:  # Exudyn turns it into a solver error: kept, re-raised below
-            interrupted.append(True)
-            raise
-        return torque
+    # one row per output_step (memory: duration / output_step rows)
+    hook = Recorder(chain, max_creep, every, step, progress, sc.duration)
 
     chain.start(sc.initial_speed, np.full(AXLES, sc.initial_speed / p.wheel_radius))
     # track positions count from axle 1 at t = 0 (TrackSchedule); the model's from the body CG
@@ -295,19 +246,18 @@ def simulate(
     start = model.current_state()
     # the drives at the equilibrium wheel speeds
     chain.start(start.speed, start.angular_speed, cut=start_cut)
-    model._apply_torque(chain.torque)
+    model.apply_torque(chain.torque)
     t0 = _time.perf_counter()
     try:
         out = run(model, sc.duration, step, record_every=every)
     except ModelDivergence as err:
-        if interrupted:
+        if hook.interrupted:
             raise KeyboardInterrupt from None
-        if failure:
-            raise failure[-1] from None
+        if hook.failure is not None:
+            raise hook.failure from None
         raise SimulationDiverged(str(err)) from None
     wall = _time.perf_counter() - t0
-    if latest[0] is not None and (not record or latest[0][0] > record[-1][0]):
-        record.append(tuple(np.copy(x) if isinstance(x, np.ndarray) else x for x in latest[0]))
+    record = hook.finish()
     if progress is not None:
         progress(sc.duration, sc.duration)
     series = _series(out, record, chain, 1, origin, p)  # recorded at output_step already
@@ -354,6 +304,7 @@ def simulate(
         gains=chain.gain_set,
         undelivered=short,
         over_rating=over,
+        config=config,
     )
 
 

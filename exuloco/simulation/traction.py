@@ -32,6 +32,7 @@ Example
 from __future__ import annotations
 
 import functools
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -183,39 +184,148 @@ def can_allocate(circuit) -> bool:
     return len(circuit.actuator_groups) > 1
 
 
-class TractionChain:
-    """Envelope, ramp, creep control and the power circuit for ``axles`` identical axles.
+@dataclass
+class TractionParts:
+    """The built components a ``TractionChain`` joins (``build_parts`` makes them from a
+    ``TractionConfig``; a caller may build its own, e.g. a circuit of its own class with the
+    ``drives.circuits`` interface: ``axles``, ``initial_state``, ``step``, ``torque``,
+    ``protect``, ``series``, ``actuator_groups``, ``slip_actuator``, ``name``).
+
+    Attributes
+    ----------
+    circuit : object
+        The power circuit of all axles (``drives.circuits.make_circuit``).
+    controller : object
+        The adhesion controller bank (``drives.adhesion_control.make_controller``).
+    sander : Sander or None
+        Automatic sanding (``make_sander``), or None.
+    schedule : LoopGains or None
+        The PI's gain schedule with speed and request (``drives.slip_gains``); None keeps the
+        controller's gains fixed.
+    gain_set : str
+        "designed" or "paper": which PI gains the controller was given.
+    """
+
+    circuit: object
+    controller: object
+    sander: object = None
+    schedule: object = None
+    gain_set: str = "designed"
+
+
+def build_circuit(config: TractionConfig, axles: int, params: LocomotiveParameters):
+    """The power circuit of ``config`` for ``params``' locomotive: its motors and converters
+    fitted to the locomotive's ratings (``drives.ratings``), the user's ``drive_params`` over
+    them; refused (ValueError) if it cannot carry the rated power at the top speed."""
+    envelope = params.envelope()
+    options = {
+        **derive_options(config.drive, envelope, config.drive_params),
+        **config.drive_params,
+    }
+    circuit = circuits.make_circuit(
+        config.drive, axles, config.fidelity, config.substep, config.integrator, options
+    )
+    check_top_speed(circuit, envelope, f"locomotive {params.name!r}: ")
+    return circuit
+
+
+def build_controller(config: TractionConfig, params: LocomotiveParameters):
+    """(controller, schedule, gain_set): ``config``'s adhesion controller by name or
+    parameters (the paper's threshold law by default; its threshold, set point or detection
+    creep ``params.creep_threshold``) with the PI gains designed on the circuit's own creep
+    loop and scheduled with speed and request (``drives.slip_gains``), or the paper's fixed
+    ones (``controller_params["gains"] = "paper"``). A parameter object is taken as it is
+    (no schedule)."""
+    gain_set, law_params = split_gains(config.controller_params)
+    designed = (
+        designed_gains(config.drive, params, params.envelope()) if gain_set == "designed" else None
+    )
+    kp, ki = (designed.kp, designed.ki) if designed is not None else PAPER_GAINS
+    controller = make_controller(
+        config.controller or "threshold",
+        law_params,
+        defaults={
+            "threshold": params.creep_threshold,
+            "set_point": params.creep_threshold,
+            "detection": params.creep_threshold,
+            "wheel_radius": params.wheel_radius,
+            "gear_ratio": params.gear_ratio,
+            "wheel_inertia": params.wheelset_spin_inertia,
+            "proportional_gain": kp,
+            "integral_gain": ki,
+        },
+    )
+    scheduled = controller.gain_slots and not isinstance(config.controller, Parameters)
+    return controller, (designed if scheduled else None), gain_set
+
+
+def build_parts(
+    config: TractionConfig, axles: int = 6, params: LocomotiveParameters | None = None
+) -> TractionParts:
+    """The circuit, controller (with its schedule) and sander of ``config`` for ``axles``
+    axles of ``params``' locomotive.
 
     Parameters
     ----------
-    drive : a power circuit by name, ``drives.circuits.CIRCUITS`` ("dc", "ac", "dc-series")
-    axles : number of driven axles
-    notch : throttle notch 0-8
-    params : LocomotiveParameters (wheel radius [m], gear ratio [1])
-    fidelity : "averaged" | "switching" (AC only)
-    controller : an adhesion controller by name (``drives.adhesion_control.CONTROLLERS``:
-        "threshold", the paper's, the default; "pi"; "readhesion"; "observer"; "peak-seeking";
-        "wear-aware") or its parameter object
-        (a ``CreepControllerParameters`` is the threshold law); the threshold, set point or
-        detection creep defaults to ``params.creep_threshold``
-    controller_params : overrides {field: value} of the controller's parameters, and
-        ``gains``: "designed" (default: the circuit's own PI gains, scheduled with speed and
-        request, ``drives.slip_gains``) or "paper" (the paper's 20 and 200 /s, fixed)
-    sanding : automatic sanding (``make_sander``): None/False, True, a dict or parameters
-    weight_transfer : None (default: the circuit's own torque allocation, on wherever it has
-        more than one actuator: per axle for "dc" and "ac", per bogie for "ac-bogie"; "dc-series"
-        cannot allocate, its six motors share one bus by their characteristic), True, or False.
-        On: share the request among the axles by their estimated load
-        (``set_load_shares``: the normal forces of the start, the load transfer of the
-        traction included), keeping the total; off: the same request on every axle
-    creep_control : False runs without the creep controller (torque = request)
-    substep : sub-step of the drives [s] (default by drive, ``SUBSTEP_TIME``)
-    integrator : "rk4" | "exponential" | "euler" (default by drive, ``INTEGRATOR``)
-    slip_control : None (what the circuit has: per axle for "dc" and "ac", one excitation for
-        "dc-series"), "axle", or "common" (the largest cut applies to every axle: the
-        approximation of a shared main generator on a per-axle drive; "dc-series" models it)
-    drive_params : parameter overrides of the circuit's components {field: value}
-        (``drives.circuits.make_circuit``)
+    config : TractionConfig
+        The traction options.
+    axles : int
+        Number of driven axles (the circuit's).
+    params : LocomotiveParameters, optional
+        The locomotive (ratings, wheel, gear, creep threshold); default the GT46C-ACe.
+
+    Returns
+    -------
+    TractionParts
+        The parts, for ``TractionChain(config, axles, ..., parts=...)``.
+
+    Examples
+    --------
+    >>> parts = build_parts(TractionConfig("dc-series"))
+    >>> parts.circuit.name, parts.controller.name, parts.sander is None
+    ('dc-series', 'threshold', True)
+    """
+    params = params if params is not None else LocomotiveParameters()
+    circuit = build_circuit(config, int(axles), params)  # refused first: before any design
+    controller, schedule, gain_set = build_controller(config, params)
+    return TractionParts(
+        circuit=circuit,
+        controller=controller,
+        sander=make_sander(config.sanding, int(axles)),
+        schedule=schedule,
+        gain_set=gain_set,
+    )
+
+
+class TractionChain:
+    """Envelope, ramp, creep control and the power circuit for ``axles`` identical axles.
+
+    The chain joins parts (``TractionParts``: circuit, controller, sander), built from
+    ``config`` by ``build_parts`` unless given; the options that are policies of the chain
+    itself (``creep_control``, ``slip_control``, ``weight_transfer``) are read from
+    ``config``.
+
+    Parameters
+    ----------
+    config : TractionConfig or str
+        The traction options (``exuloco.simulation.config.TractionConfig``: the circuit by
+        name, ``drives.circuits.CIRCUITS``; its fidelity, controller and its parameters,
+        drive parameters, creep control, sub-step, integrator, slip control, weight transfer,
+        sanding), or a circuit's name with those options as keywords (the shorthand).
+    axles : int
+        Number of driven axles.
+    notch : int
+        Throttle notch 0-8 at the start.
+    params : LocomotiveParameters, optional
+        The locomotive (wheel radius [m], gear ratio [1], ratings); default the GT46C-ACe.
+    notch_changes : sequence, optional
+        The driver's throttle after the start: ``(time [s], notch)`` pairs or objects with
+        ``time`` and ``notch`` (``Scenario.notch_changes``).
+    parts : TractionParts, optional
+        Built components to join instead of building them from ``config``; their circuit
+        must have ``axles`` axles.
+    **options
+        With a circuit's name as ``config``: the ``TractionConfig`` fields.
     """
 
     def __init__(
@@ -225,6 +335,7 @@ class TractionChain:
         notch: int = 8,
         params: LocomotiveParameters | None = None,
         notch_changes=(),
+        parts: TractionParts | None = None,
         **options,
     ):
         # a TractionConfig, or a drive name with its options (the shorthand)
@@ -236,34 +347,20 @@ class TractionChain:
                 "name with options, not both: " + ", ".join(options)
             )
         self.config = config
-        drive, fidelity, controller = config.drive, config.fidelity, config.controller
-        creep_control, substep, integrator = (
-            config.creep_control,
-            config.substep,
-            config.integrator,
-        )
-        slip_control, drive_params = config.slip_control, config.drive_params
-        controller_params, weight_transfer, sanding = (
-            config.controller_params,
-            config.weight_transfer,
-            config.sanding,
-        )
-        self.kind = drive
-        self.fidelity = fidelity
+        self.kind = config.drive
+        self.fidelity = config.fidelity
         self.axles = int(axles)
         self.params = p = params if params is not None else LocomotiveParameters()
         # each axle gets its share of the locomotive's six-axle envelope, also on a rig
         self.envelope = p.envelope()
-        # the motors and converters fitted to the locomotive's ratings (``drives.ratings``),
-        # what the user sets over them; refused here if they cannot carry the top speed
-        self.drive_params = {
-            **derive_options(self.kind, self.envelope, drive_params),
-            **(drive_params or {}),
-        }
-        self.circuit = circuits.make_circuit(
-            self.kind, self.axles, fidelity, substep, integrator, self.drive_params
-        )
-        check_top_speed(self.circuit, self.envelope, f"locomotive {p.name!r}: ")
+        if parts is None:
+            parts = build_parts(config, self.axles, p)
+        elif parts.circuit.axles != self.axles:
+            raise ValueError(
+                f"parts.circuit has {parts.circuit.axles} axles, the chain {self.axles}"
+            )
+        self.parts = parts
+        self.circuit = parts.circuit
         #: the per-axle drive of a "dc" or "ac" circuit (None for shared circuits)
         self.drive = getattr(self.circuit, "drive", None)
         self.notch = notch
@@ -278,37 +375,12 @@ class TractionChain:
         }
         self._envelope_request = self._tables[notch]
         self._next_change = 0
-        # the adhesion controller by name or parameters (the paper's threshold law by
-        # default; its threshold is a locomotive parameter, Table 1); one law over the bank
-        # the PI gains: designed on this circuit's own creep loop and scheduled with speed
-        # and request (``drives.slip_gains``), or the paper's by name (gains = "paper")
-        self.gain_set, law_params = split_gains(controller_params)
-        designed = (
-            designed_gains(self.kind, p, self.envelope) if self.gain_set == "designed" else None
-        )
-        kp, ki = (designed.kp, designed.ki) if designed is not None else PAPER_GAINS
-        self.controller = make_controller(
-            controller or "threshold",
-            law_params,
-            defaults={
-                "threshold": p.creep_threshold,
-                "set_point": p.creep_threshold,
-                "detection": p.creep_threshold,
-                "wheel_radius": p.wheel_radius,
-                "gear_ratio": p.gear_ratio,
-                "wheel_inertia": p.wheelset_spin_inertia,
-                "proportional_gain": kp,
-                "integral_gain": ki,
-            },
-        )
-        # a parameter object is taken as it is (no schedule)
-        self._schedule = (
-            designed
-            if (self.controller.gain_slots and not isinstance(controller, Parameters))
-            else None
-        )
+        self.controller = parts.controller
+        self._schedule = parts.schedule
+        self.gain_set = parts.gain_set
         self.controller_params = self.controller.params
-        self.creep_control = bool(creep_control)
+        self.creep_control = bool(config.creep_control)
+        slip_control = config.slip_control
         self.groups = slip_groups(self.circuit, slip_control)
         self.slip_control = (
             slip_control
@@ -317,11 +389,12 @@ class TractionChain:
         )
         self._per_axle = all(len(g) == 1 for g in self.groups)
         self._group_index = [np.array(g) for g in self.groups]  # built once, used every step
+        weight_transfer = config.weight_transfer
         if weight_transfer is None:  # the circuit's own allocation
             weight_transfer = can_allocate(self.circuit)
         self.weight_transfer = bool(weight_transfer)
         #: automatic sanding (``drives.adhesion_control.Sander``) or None; sanded axles
-        self.sander = make_sander(sanding, self.axles)
+        self.sander = parts.sander
         self.sanded = np.zeros(self.axles, dtype=bool)
         #: each axle's share of the request (mean 1): 1 without weight-transfer compensation
         self.load_shares = np.ones(self.axles)
@@ -343,8 +416,14 @@ class TractionChain:
     # ------------------------------------------------------------------------------------
     def set_load_shares(self, normal_forces) -> None:
         """Weight-transfer feedforward: each axle's request in proportion to its estimated
-        normal force [N] (a fixed calibration, as locomotives carry; here the 21-DOF model's
-        quasi-static start under the notch's traction). The total request is kept."""
+        normal force (a fixed calibration, as locomotives carry; here the 21-DOF model's
+        quasi-static start under the notch's traction). The total request is kept.
+
+        Parameters
+        ----------
+        normal_forces : array_like
+            Each axle's normal force [N], ``axles`` positive numbers.
+        """
         if not self.weight_transfer:
             return
         n = np.asarray(normal_forces, dtype=float)
@@ -353,9 +432,23 @@ class TractionChain:
         self.load_shares = n / n.mean()
 
     def start(self, speed: float, angular_speed, cut=None) -> np.ndarray:
-        """Steady state at the start: the full request, and the controller's cut ``cut`` (per
-        axle, default none: a start the adhesion cannot hold begins with the cut that holds
-        it, ``exuloco.simulation.run``); returns wheel torques [N m]."""
+        """Steady state at the start: the full request and the controller's cut.
+
+        Parameters
+        ----------
+        speed : float
+            Vehicle speed [m/s].
+        angular_speed : array_like
+            Each wheelset's angular speed [rad/s].
+        cut : array_like, optional
+            Each axle's cut [1] (default none: a start the adhesion cannot hold begins with
+            the cut that holds it, ``exuloco.simulation.run``).
+
+        Returns
+        -------
+        ndarray
+            The wheel torques [N m].
+        """
         self._envelope_request = self._tables[self.notch]
         self._next_change = 0
         request = self._envelope_request(speed)
@@ -381,9 +474,23 @@ class TractionChain:
         return self.torque.copy()
 
     def sample(self, t: float, speed: float, creeps, samples: int = 1, wheel_speeds=None) -> None:
-        """``samples`` controller samples from time t with the speed and the creeps held:
-        envelope, ramp and the adhesion controller per axle (one compiled call of the law's
-        kernel, ``drives.adhesion_control``)."""
+        """Controller samples with the speed and the creeps held: envelope, ramp and the
+        adhesion controller per axle (one compiled call of the law's kernel,
+        ``drives.adhesion_control``).
+
+        Parameters
+        ----------
+        t : float
+            Time of the first sample [s] (the notch changes due by then apply).
+        speed : float
+            Vehicle speed [m/s].
+        creeps : array_like
+            Each axle's creep [1].
+        samples : int
+            Number of samples of ``sample_period`` to take.
+        wheel_speeds : array_like, optional
+            Each wheelset's angular speed [rad/s] (the observer laws read it).
+        """
         dt = self._period
         while (
             self._next_change < len(self.notch_changes)
@@ -418,8 +525,22 @@ class TractionChain:
         return command
 
     def advance(self, t_end: float, speed: float, angular_speed) -> np.ndarray:
-        """Integrate from ``self.t`` to ``t_end`` with the mechanics of the step start; return
-        the wheel torques [N m] to apply over that step."""
+        """Integrate from ``self.t`` to ``t_end`` with the mechanics of the step start.
+
+        Parameters
+        ----------
+        t_end : float
+            End of the step [s].
+        speed : float
+            Vehicle speed at the step start [m/s].
+        angular_speed : array_like
+            Each wheelset's angular speed at the step start [rad/s].
+
+        Returns
+        -------
+        ndarray
+            The wheel torques [N m] to apply over the step.
+        """
         h = t_end - self.t
         if h <= 0:
             return self.torque

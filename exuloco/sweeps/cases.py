@@ -54,6 +54,7 @@ from exuloco.inputs.scenario import (
     TimeSchedule,
     TrackSchedule,
 )
+from exuloco.simulation.config import TractionConfig
 
 SCENARIO_FIELDS = tuple(f.name for f in dataclasses.fields(Scenario))
 PARAM_FIELDS = tuple(f.name for f in dataclasses.fields(LocomotiveParameters) if f.init)
@@ -197,6 +198,14 @@ class Case:
         return json.loads(json.dumps(inputs))
 
     spec = inputs  # the worker's input is the same plain dict
+
+    @property
+    def config(self):
+        """The case's traction options as a ``TractionConfig`` (its other options, the
+        solver's ``step`` and ``output_step``, stay in ``options``)."""
+        names = TractionConfig.option_names()
+        traction = {k: v for k, v in self.options.items() if k in names}
+        return TractionConfig(self.drive, self.fidelity, **traction)
 
 
 def _check_components(drive: str, fidelity: str, opts: dict) -> None:

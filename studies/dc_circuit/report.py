@@ -41,6 +41,36 @@ FIGURE = "dc_circuit_creep.png"
 #: a settling time the run never reaches
 NOT_SETTLED = "not within the run"
 
+#: AC / DC wet-steady traction within this of 1 in every case reads as "the same"
+SAME_TRACTION = 1e-3
+
+#: the reading's wordings: the circuits' traction differs ("differs"), or the wet rail holds
+#: the whole request on every axle in every case ("same")
+NOTES = {
+    "differs": (
+        "across the plausible ranges AC (an inverter per axle, its request shared by axle "
+        "load) pulls {gain_low} % to {gain_high} % more than the DC circuit in the wet steady "
+        "phase and wears {wear_low}-{wear_high} of its rail. The series motors' natural "
+        "stiffness and the current regulation redistribute the current from the slipping "
+        "leading axles to the others; one excitation for six motors cannot share the request "
+        "by load, and that, not the motors, sets the difference."
+    ),
+    "same": (
+        "in every case AC (an inverter per axle, its request shared by axle load) and the DC "
+        "circuit pull the same wet-steady traction (AC / DC within {within} %): "
+        "the wet rail holds the whole notch-8 request on every axle, no axle's creep above "
+        "{creep_max} % (30-50 s) against the controller's {threshold} % threshold, so no "
+        "parameter of the circuit moves the traction. AC wears {wear_low}-{wear_high} of the "
+        "DC circuit's rail for the same force: each circuit puts its torque on other axles "
+        "(AC by axle load, the series motors by their characteristic), and the wear rate is "
+        "not linear in creep. The verdict hangs on how far the leading axles unload, set by "
+        "the assumed traction-rod height (`traction_rod_height`, range in "
+        "docs/ASSUMPTIONS.md): at the top of its range (the `gt46ace-high-rod` set, "
+        "docs/LOCOMOTIVES.md) the series circuit's leading axles reach the threshold and the "
+        "circuits part."
+    ),
+}
+
 
 def fig_creep(rows: list, out: Path) -> Path:
     """The leading axle of the rear bogie's creep over time, one line per case with the
@@ -99,8 +129,23 @@ def numbers(rows: list, ac: dict, wall: float = float("nan")) -> dict[str, str]:
     ac : the AC reference (traction [N], wear_mass [kg], settle [s])
     wall : the study's wall time [s]
     """
+    from exuloco.inputs.parameters import LocomotiveParameters
+
     gains = [ac["traction"] / r["traction"] - 1 for r in rows]
     wear = [ac["wear_mass"] / r["wear_mass"] for r in rows]
+    spread = {
+        "gain_low": f"{100 * min(gains):+.1f}",
+        "gain_high": f"{100 * max(gains):+.1f}",
+        "wear_low": f"{min(wear):.3f}",
+        "wear_high": f"{max(wear):.3f}",
+    }
+    same = max(abs(g) for g in gains) < SAME_TRACTION
+    reading = NOTES["same" if same else "differs"].format(
+        **spread,
+        within=f"{100 * SAME_TRACTION:.1f}",
+        creep_max=f"{100 * max(r['creep_max'] for r in rows):.2f}",
+        threshold=f"{100 * LocomotiveParameters().creep_threshold:.2f}",
+    )
     settle = [r["settle"] for r in rows if r["gains"] is None]
     settle_re = [r["settle"] for r in rows if r["gains"] is not None]
     return {
@@ -111,10 +156,7 @@ def numbers(rows: list, ac: dict, wall: float = float("nan")) -> dict[str, str]:
         "ac_settle": f"{ac['settle']:.1f}",
         "table_rows": "\n".join(_row(r, ac) for r in rows),
         "figure": FIGURE,
-        "gain_low": f"{100 * min(gains):+.1f}",
-        "gain_high": f"{100 * max(gains):+.1f}",
-        "wear_low": f"{min(wear):.3f}",
-        "wear_high": f"{max(wear):.3f}",
+        "reading": reading,
         "settle_low": _seconds(min(settle)),
         "settle_high": _seconds(max(settle)),
         "settle_redesigned_low": _seconds(min(settle_re)),

@@ -95,9 +95,9 @@ def test_state_space_names_and_torque_input_match_exudyn(notch8):
     torque = model.initial["torque"].copy()
     f0 = res(q0, v0)
     torque[1] += 1.0
-    model._apply_torque(torque)
+    model.apply_torque(torque)
     f1 = res(q0, v0)
-    model._apply_torque(model.initial["torque"])
+    model.apply_torque(model.initial["torque"])
     np.testing.assert_allclose(f1 - f0, lin["B"][:, 1], atol=1e-9)
     # and the first-order B is M^-1 of it in the velocity rows
     _, B = first_order_matrices(lin)

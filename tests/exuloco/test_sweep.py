@@ -99,6 +99,20 @@ def test_grid_crossing_count_and_stable_ids():
     ]
 
 
+def test_a_case_gives_its_traction_options_as_one_config():
+    """The case's traction options are the TractionConfig simulate takes; the solver's step
+    stays out of it."""
+    from exuloco import TractionConfig
+
+    (case,) = plan(
+        BASE,
+        [{"notch": 6}],
+        drive="ac",
+        options={"controller": "pi", "weight_transfer": False, "step": 2e-3},
+    )
+    assert case.config == TractionConfig("ac", controller="pi", weight_transfer=False)
+
+
 def test_unknown_name_rejected_before_anything_runs(tmp_path, monkeypatch):
     def must_not_run(spec):
         raise AssertionError("a case ran")

@@ -133,6 +133,21 @@ def test_rendered_numbers_come_from_the_rows(computed):
     assert changed.count("<W>") == 1
 
 
+def test_the_reading_says_the_same_when_the_wet_rail_holds_every_request():
+    """Equal traction in every case: the reading names the creep against the threshold and the
+    assumption the verdict hangs on, not a mechanism of a difference that is not there."""
+    rows = [
+        dict(r, traction=AC["traction"] * (1 + 2e-4 * k), creep_max=0.015)
+        for k, r in enumerate(ROWS)
+    ]
+    text = report.fill(report.numbers(rows, AC, 84.0))
+    assert "pull the same wet-steady traction" in text
+    assert "no axle's creep above 1.50 % (30-50 s) against the controller's 4.00 %" in text
+    assert "traction_rod_height" in text and "sets the difference" not in text
+    differs = report.fill(report.numbers(ROWS, AC, 84.0))
+    assert "sets the difference" in differs and "pull the same" not in differs
+
+
 # ---- (d) the published report is the template's prose --------------------------------------
 def test_the_published_report_is_the_template_filled():
     """Every fixed character of the published report is the template's: its fields, read
