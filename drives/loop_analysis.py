@@ -1,7 +1,7 @@
 """Margins, bandwidth and stability of a feedback loop (python-control), written once.
 
 Used by the slip-loop design (``drives.slip_loop``) and the controller report
-(``studies.controller_design``). Margins come from ``control.stability_margins`` on the loop's
+(``studies.controllers``). Margins come from ``control.stability_margins`` on the loop's
 frequency response over a dense grid (an FRD: the polynomial route lost 2 % of crossover
 accuracy on a 9-state AC loop); a sampled loop is evaluated up to 0.999 x Nyquist.
 

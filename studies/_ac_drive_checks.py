@@ -2,7 +2,7 @@
 speed ramps, rotor-resistance detuning against the textbook relation, and the current loops
 with a converter delay (designed for it or not).
 
-Plain functions over the drive classes, SI units; ``studies._controller_report`` draws and
+Plain functions over the drive classes, SI units; ``studies.controllers.report`` draws and
 writes them.
 
 Example

@@ -15,7 +15,7 @@ from concurrent.futures import ProcessPoolExecutor
 from drives.series_motor import fitted_flux_constant
 from exuloco import simulate
 from exuloco.inputs.scenario import scenario
-from studies.wear_study import dominant_frequency, settling_time
+from studies.wear.analysis import dominant_frequency, settling_time
 
 SCENARIO = "dry-wet-polach"
 #: (label, drive_params) of the one-at-a-time sweep (ranges: docs/references/POWER_CIRCUITS.md 5)

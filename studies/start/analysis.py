@@ -14,7 +14,7 @@ import numpy as np
 
 from drives.envelope import EnvelopeParameters
 from exuloco.io import write_text
-from studies.wear_study import PAPER_CONTROLLER
+from studies.wear.analysis import PAPER_CONTROLLER
 
 SCENARIOS = ("start-dry", "start-wet", "start-leaves")
 #: the default locomotive's starting rating [N] (GT46C-ACe, 600 kN); a report on another set
@@ -24,7 +24,7 @@ DRIVES = ("dc", "ac", "dc-series", "ac-bogie")
 #: (label, drive, simulate options) of the study: each circuit with its own designed creep
 #: controller and torque allocation (the defaults, ``drives.slip_gains``), and the
 #: paper's controller (gains 20, 200 /s fixed, the request shared equally:
-#: ``studies.wear_study.PAPER_CONTROLLER``) on the series circuit, whose one slow excitation
+#: ``studies.wear.PAPER_CONTROLLER``) on the series circuit, whose one slow excitation
 #: those gains were not made for, on the per-axle AC drive they were made for, and on the
 #: per-bogie inverter, whose designed gains are the least like the paper's
 PAPER = ", paper controller"  #: the label's suffix of the paper's controller

@@ -251,11 +251,11 @@ def quick_commands(monkeypatch):
     import importlib
 
     for module in (
-        "studies.wear_study",
+        "studies.wear",
         "studies.start_study",
         "studies.uncertainty",
-        "studies.control_study",
-        "studies.controller_design",
+        "studies.control",
+        "studies.controllers",
         "studies.dc_circuit",
         "studies.sensitivity",
         "studies.modal_validation",

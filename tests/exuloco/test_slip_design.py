@@ -216,7 +216,7 @@ def test_dc_series_traction_settles_after_dry_to_wet():
     paper's gains it takes longer."""
     from exuloco import simulate
     from exuloco.inputs.parameters import HIGH_ROD_SET, parameter_set
-    from studies.wear_study import settling_time
+    from studies.wear.analysis import settling_time
 
     # the rod at the bogie's mass centre: the leading axles slip in the wet, the loop acts
     # (on the default's low traction link no axle reaches the threshold there)

@@ -5,7 +5,7 @@ preset, shortened to 30 s, measured from 5 s after the change (the large-signal 
 over) on the axle the controller holds at 4 % (axle 4, the rear bogie's leading axle). The
 linear loop is the slip plant at ``loop_point("dc-series", "polach-wet", 12.5, "stable")``
 (loads held), and the same with the axle loads following the traction
-(``studies.controller_design.load_transfer_plant``).
+(``studies.controllers.load_transfer_plant``).
 
 What the runs showed when these tests were written (40 s runs; 30 s within 0.5 %):
 
@@ -30,7 +30,7 @@ import math
 import numpy as np
 import pytest
 
-from studies.controller_design import (
+from studies.controllers import (
     coupled_run,
     dominant_mode,
     linear_prediction,

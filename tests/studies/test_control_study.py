@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from studies.control_study import (
+from studies.control import (
     CASES,
     CHECK_CASES,
     DRIVES,
@@ -23,7 +23,7 @@ from studies.control_study import (
     frontier,
     metrics,
 )
-from studies.wear_study import PAPER_CONTROLLER
+from studies.wear import PAPER_CONTROLLER
 
 
 def test_frontier_rises_to_the_peak_and_costs_wear():
@@ -119,7 +119,7 @@ def test_findings_follow_the_numbers():
 
 
 def test_quick_report_runs_lie_on_or_below_the_contact_model_front(tmp_path):
-    from studies.control_study import write_report
+    from studies.control import write_report
 
     path = write_report(tmp_path, quick=True)
     text = path.read_text()

@@ -1,19 +1,21 @@
 """Controller design study: current loops, creep loop on both sides of the adhesion peak, the
 creep loop of every power circuit with its designed and the paper's gains, the measurements of
-the coupled-run comparison (on signals of known answer), report."""
+the coupled-run comparison (on signals of known answer), the command line (the report's
+structure and numbers: test_controllers_report_template.py)."""
 
 import doctest
 import math
-import re
+from pathlib import Path
 
 import control
 import numpy as np
 import pytest
 
-import studies.controller_design as design
+import studies.controllers as design
+import studies.controllers.analysis as analysis
 from drives import ACDrive, CreepController, DCDrive
 from exuloco.inputs.parameters import parameter_set
-from studies.controller_design import (
+from studies.controllers import (
     AC_INVERTER_DELAY,
     DC_CONVERTER_DELAY,
     DRIVES,
@@ -40,8 +42,9 @@ def creep_loops():
     return out
 
 
-def test_docstring_examples():
-    assert doctest.testmod(design, optionflags=doctest.ELLIPSIS).failed == 0
+@pytest.mark.parametrize("module", [design, analysis], ids=lambda m: m.__name__)
+def test_docstring_examples(module):
+    assert doctest.testmod(module, optionflags=doctest.ELLIPSIS).failed == 0
 
 
 # --- current loops ---------------------------------------------------------------------------
@@ -309,44 +312,17 @@ def test_law_is_linear():
     assert design.law_is_linear(T, fast, restore_rate=1.0)
 
 
-# --- report ----------------------------------------------------------------------------------
-def test_write_report_quick_links_its_figures(tmp_path):
-    path = design.write_report(tmp_path, quick=True)
-    text = path.read_text()
-    images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", text)
-    # 10 of the rig and the drives, a Bode plot per circuit, the coupled runs
-    assert len(images) == 15
-    for name in images:
-        assert (tmp_path / name).stat().st_size > 10_000
-    for drive in design.CIRCUITS:
-        assert f"creep_loop_bode_{drive}.png" in images and f"### {drive}\n" in text
-    for heading in (
-        "## 2. Current loops",
-        "## 2b. The AC drive under field weakening",
-        "## 3. Creep loop",
-        "Why the AC and DC torque",
-        "## 3b. The creep loop of each power circuit",
-        "## 3c. The coupled 21-DOF run against the linear loop",
-        "**The paper's gains on the series circuit are unstable",
-        "**Other controllers with a PI.**",
-        "## 5. Does the paper's Table 3 wet set exceed 4 % creep?",
-    ):
-        assert heading in text
-    assert not re.search(r"\bnan\b", text)
-
-
+# --- the command line ----------------------------------------------------------------------
 def test_command_line(tmp_path, capsys, monkeypatch):
-    """The command line passes its directory and --quick to the report (built above, by
-    test_write_report_quick_links_its_figures: not built twice)."""
-    import studies._controller_report as report
-
+    """The command line passes its directory and --quick to ``write_report`` (the quick report
+    itself is built once, by tests/studies/test_controllers_report_template.py)."""
     calls = []
 
-    def build(out, quick=False):
-        calls.append((out, quick))
-        return out / "controller_report.md"
+    def write(out, quick=False):
+        calls.append((Path(out), quick))
+        return Path(out) / "controller_report.md"
 
-    monkeypatch.setattr(report, "build_report", build)
+    monkeypatch.setattr(design, "write_report", write)
     assert design.main(["--out", str(tmp_path), "--quick"]) == 0
     assert calls == [(tmp_path, True)]
     assert str(tmp_path / "controller_report.md") in capsys.readouterr().out

@@ -3,7 +3,8 @@
 import re
 
 from exuloco.inputs.scenario import PRESET_LOAD_FORCE, FrictionChange, Phase, Scenario, TimeSchedule
-from studies.sensitivity import base_scenario, write_report
+from studies.sensitivity import analysis, base_scenario, write_report
+from studies.sensitivity import report as template_report
 
 SHORT = Scenario(
     "short",
@@ -82,3 +83,22 @@ def test_report_on_a_tiny_grid(tmp_path):
         options={"weight_transfer": False},
     )
     assert "0 cases simulated now, 2 read back" in again.read_text()
+    # the stored folder read as written (analysis.stored_table, what renders a published
+    # report) gives the numbers of the sweep's own table
+    grid = dict(thresholds=(0.02, 0.04), speeds_kmh=(45,), drives=("dc",), base=SHORT)
+    live = analysis.run_sweep(
+        tmp_path,
+        SHORT,
+        [0.02, 0.04],
+        [45],
+        drives=("dc",),
+        client="serial",
+        step=2e-3,
+        progress=False,
+        params="gt46ace-high-rod",
+        options={"weight_transfer": False},
+    )
+    stored = analysis.stored_table(tmp_path / "sweep")
+    assert (stored.ran, stored.reused) == (live.ran, live.reused) == (0, 2)
+    kw = dict(grid, phase="wet", step=2e-3, wall=1.0, load=0.5)
+    assert template_report.numbers(stored, **kw) == template_report.numbers(live, **kw)

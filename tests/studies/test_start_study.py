@@ -4,7 +4,7 @@
 import pytest
 
 from studies.start_study import PAPER, VARIANTS, findings, run_start
-from studies.wear_study import PAPER_CONTROLLER
+from studies.wear import PAPER_CONTROLLER
 
 
 def test_a_start_row_holds_the_reports_quantities_in_si():

@@ -4,8 +4,9 @@
   series) and the headline numbers of docs/STUDY.md ("What the study finds") against the saved
   summaries of the same runs (docs/reports/wear/summary.json), through the study's own table
   code;
-- recomputed (in the default run, about 2 minutes on 2 cores): the 21 runs of 50 s, then the study's claim functions (``claims``, ``discussion``, ``_table4``) must print
-  exactly the report's text, and the headline numbers must follow from them, so a
+- recomputed (in the default run, about 2 minutes on 2 cores): the 21 runs of 50 s, then the
+  study's claim functions (``studies.wear.report``: ``claims``, ``discussion``, ``_table4``)
+  must print exactly the report's text, and the headline numbers must follow from them, so a
   change that moves the published numbers fails CI.
 """
 
@@ -18,8 +19,9 @@ import numpy as np
 import pytest
 
 from contact.wear import N_PER_MM2
-from studies import wear_study
-from studies.wear_study import DEFAULT_VARIANTS, claims, discussion
+from exuloco.defaults import DEFAULT_STEP
+from studies.wear import DEFAULT_VARIANTS, analysis, report
+from studies.wear.report import claims, discussion
 
 ROOT = Path(__file__).resolve().parents[2]
 REPORT = (ROOT / "docs/reports/wear/wear_report.md").read_text(encoding="utf-8")
@@ -86,7 +88,7 @@ def wear_mass(variant):  # whole locomotive, g, after settling, dry-wet-dry-pola
 def test_report_table4_is_the_saved_runs_statistics():
     for name in ("dry-wet-polach", "dry-wet-dry-polach", "dry-wet-dry"):
         runs = {(name, v): stub(saved(name, v)) for v in DEFAULT_VARIANTS}
-        expected = wear_study._table4(runs, name)
+        expected = report._table4(runs, name)
         assert published_table4(name) == expected, name
 
 
@@ -144,8 +146,8 @@ def test_headline_numbers_follow_from_the_saved_runs():
 def runs(tmp_path_factory):
     out = tmp_path_factory.mktemp("wear")
     quiet = lambda *args: None  # noqa: E731
-    found = wear_study.run_all(out, DEFAULT_VARIANTS, (DRY_WET, WET_DRY), log=quiet, workers=2)
-    found.update(wear_study.run_all(out, ("dc",), ("dry-wet-dry",), log=quiet, workers=1))
+    found = analysis.run_all(out, DEFAULT_VARIANTS, (DRY_WET, WET_DRY), log=quiet, workers=2)
+    found.update(analysis.run_all(out, ("dc",), ("dry-wet-dry",), log=quiet, workers=1))
     return found
 
 
@@ -156,8 +158,8 @@ def test_recomputed_claims_print_the_report(runs):
     for c in computed:
         assert (c["ours"], "yes" if c["agree"] else "**no**") == published[c["claim"]], c["claim"]
     for name in (DRY_WET, WET_DRY):
-        assert published_table4(name) == wear_study._table4(runs, name), name
-    assert section("Discussion").strip() == discussion(runs, wear_study.DEFAULT_STEP).strip()
+        assert published_table4(name) == report._table4(runs, name), name
+    assert section("Discussion").strip() == discussion(runs, DEFAULT_STEP).strip()
 
 
 def test_recomputed_runs_give_the_headline_numbers(runs):
@@ -174,10 +176,10 @@ def test_recomputed_runs_give_the_headline_numbers(runs):
     )
     # where the loops act: the rod at the bogie frame's mass centre
     paper = runs[(DRY_WET, "dc-series-paper-high-rod")]
-    assert hz == pytest.approx(wear_study.dominant_frequency(paper, (20.0, 50.0), axle=3), abs=0.05)
-    assert paper_settle == pytest.approx(wear_study.settling_time(paper, 10.0, 50.0), abs=0.05)
+    assert hz == pytest.approx(analysis.dominant_frequency(paper, (20.0, 50.0), axle=3), abs=0.05)
+    assert paper_settle == pytest.approx(analysis.settling_time(paper, 10.0, 50.0), abs=0.05)
     assert designed_settle == pytest.approx(
-        wear_study.settling_time(runs[(DRY_WET, "dc-series-high-rod")], 10.0, 50.0), abs=0.05
+        analysis.settling_time(runs[(DRY_WET, "dc-series-high-rod")], 10.0, 50.0), abs=0.05
     )
     more, less = headline_number(
         r"Where the leading axles do reach the threshold \(the rod at the "

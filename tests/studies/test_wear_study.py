@@ -4,7 +4,7 @@ import numpy as np
 
 from exuloco.inputs.scenario import scenario
 from exuloco.simulation.results import Results
-from studies.wear_study import PAPER_TABLE4, dominant_frequency, settling_time
+from studies.wear import PAPER_TABLE4, dominant_frequency, settling_time
 
 
 def synthetic(force):
@@ -43,7 +43,7 @@ def test_paper_table4_pairs_follow_k0():
 def test_discussion_formats_with_and_without_runs():
     """The discussion's numbers are filled from the runs; missing runs give '-', never an
     error (a brace in the text would raise here)."""
-    from studies.wear_study import discussion
+    from studies.wear import discussion
 
     text = discussion({}, 2e-3)
     assert "DC-SERIES" in text and "AC-BOGIE" in text
