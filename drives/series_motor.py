@@ -293,7 +293,12 @@ def steady_current(params: SeriesMotorParameters, voltage: float, speed: float) 
     )
     if voltage <= 0:
         return 0.0
-    return brentq(f, 0.0, voltage / p.resistance, xtol=1e-12, rtol=1e-14)
+    top = voltage / p.resistance  # the current with no back-EMF
+    if speed == 0:  # at standstill: the root itself (f(top) is 0 to rounding, of either sign)
+        return top
+    while speed < 0 and f(top) < 0:  # rolling back, the EMF adds to the voltage
+        top *= 2.0
+    return brentq(f, 0.0, top, xtol=1e-12, rtol=1e-14)
 
 
 def stiffness_index(params: SeriesMotorParameters, current: float, speed: float) -> float:

@@ -201,3 +201,34 @@ def test_froehlich_flux_is_odd_so_the_series_torque_does_not_reverse(current):
     x = np.zeros(len(c.state_names))
     x[:6] = current
     assert np.allclose(c.torque(-x), c.torque(x), rtol=1e-14)
+
+
+def test_a_standstill_start_has_its_steady_state_for_any_resistance():
+    """At standstill the back-EMF is nil and the steady current is V/R exactly; the root finder
+    used to be handed the bracket [0, V/R], whose end is zero to rounding of either sign, and
+    refused some resistances ("f(a) and f(b) must have different signs": a register sample,
+    R_a 0.0187 ohm, beta 0.833, R_f 0.008 ohm, stopped the uncertainty study's start)."""
+    from drives.series_motor import SeriesMotorParameters
+
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        p = SeriesMotorParameters(
+            armature_resistance=float(rng.uniform(0.014, 0.028)),
+            field_resistance=float(rng.uniform(0.006, 0.012)),
+            field_fraction=float(rng.uniform(0.5, 1.0)),
+        )
+        volts = float(rng.uniform(1.0, 60.0))
+        assert steady_current(p, volts, 0.0) == pytest.approx(volts / p.resistance, rel=1e-12)
+        backward = steady_current(p, volts, -1.0)  # rolling back: more current than V/R
+        assert backward > volts / p.resistance
+        assert p.flux_constant_at(backward) * -1.0 + p.resistance * backward == pytest.approx(
+            volts, rel=1e-9
+        )
+    failing = SeriesMotorParameters(
+        armature_resistance=0.018666666666666668,
+        field_resistance=0.008,
+        field_fraction=0.8333333333333333,
+    )
+    circuit = SeriesCircuit(motor=failing)
+    x = circuit.initial_state(np.full(6, 9000.0), np.zeros(6))
+    assert np.allclose(circuit.torque(x), 9000.0, rtol=1e-6)
