@@ -83,6 +83,15 @@ NOTES = {
         "the wheels see nearly the same torque. The paper's AC/DC differences are not "
         "reproduced by this grid."
     ),
+    "spread_idle": (
+        "- AC and DC differ by at most {spread:.2f} % in wear mass and traction here: no axle "
+        "reaches even the smallest threshold anywhere on the grid, so no creep controller acts "
+        "and both drives deliver the envelope's request. A difference needs an axle at the "
+        "threshold, which on this locomotive depends on how far the traction unloads the "
+        "leading axles: the assumed traction-rod height (`traction_rod_height`, range in "
+        "docs/ASSUMPTIONS.md; the `gt46ace-high-rod` set holds them at the threshold on "
+        "Polach's wet rail). The paper's AC/DC differences are not reproduced by this grid."
+    ),
     "failed_section": "\n\n## Failed cases\n\n{cases}",
     "failed_case": "- `{case_id}` {drive} {overrides}: {error}",
 }
@@ -266,8 +275,10 @@ def _observations(data, table, xs, ys, phase) -> list[str]:
     """Computed remarks: where the threshold does not act, and how far AC and DC differ."""
     creep = peak_creep(table, phase)
     out = []
+    everywhere_idle = True
     for drive in data:
         idle = [yv for yv in ys if creep.get((drive, xs[-1], yv), np.inf) < xs[0] * 100]
+        everywhere_idle &= len(idle) == len(ys)
         if idle:
             out.append(
                 NOTES["idle"].format(
@@ -281,7 +292,8 @@ def _observations(data, table, xs, ys, phase) -> list[str]:
             np.nanmax(np.abs(data["ac"][q] / data["dc"][q] - 1))
             for q in ("wear_mass_g", "traction_kN")
         )
-        out.append(NOTES["spread"].format(spread=spread * 100))
+        note = NOTES["spread_idle" if everywhere_idle else "spread"]
+        out.append(note.format(spread=spread * 100))
     return out
 
 
