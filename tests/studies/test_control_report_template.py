@@ -1,23 +1,20 @@
 """The control report's structure: its prose is a template whose fields are all computed
-(studies/control/report.md.in, filled by studies.control.report), the analysis never imports
-the report, and the published summary gives the published tables.
+(studies/control/report.md.in, filled by studies.control.report), and the published summary
+gives the published tables. What every study package shares (the template ships, the analysis
+never imports the report nor matplotlib, the old name, no issue named) is in
+test_report_packages.py.
 
 ``summary.json`` keeps only part of a run's numbers (``analysis.SUMMARY_KEYS``: not the
 recovery, the wet creep or the distance above the equal-request front), so the published
 report as a whole renders only from the runs; its two tables render from the summary, with
 the recovery read from the published runs table."""
 
-import importlib
 import json
 import math
-import re
-import subprocess
-import sys
-import tomllib
 from pathlib import Path
 
 import pytest
-from template_checks import assert_fields_match, assert_template_shipped, imports
+from template_checks import assert_fill_checks
 
 from studies.control import analysis, report
 
@@ -63,77 +60,12 @@ def computed(stored):
 
 
 # ---- (a) the template's fields and the computed ones are the same set ----------------------
-def test_every_template_field_is_computed_and_every_computed_field_is_used(computed):
+def test_the_fields_fill_the_template(computed):
     fields, _ = computed
-    assert_fields_match(report.template(), fields)
+    assert_fill_checks(report, fields, "wet_table")
 
 
-def test_a_missing_field_fails_the_fill(computed):
-    fields, _ = computed
-    partial = dict(fields)
-    del partial["wet_table"]
-    with pytest.raises(KeyError, match="wet_table"):
-        report.fill(partial)
-
-
-def test_the_template_ships_with_the_package():
-    assert_template_shipped("control")
-    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
-    target = pyproject["project"]["entry-points"]["exuloco.studies"]["control"]
-    module, name = target.split(":")
-    # studies.control:write_report, or the old name's shim: the same function
-    assert (
-        getattr(importlib.import_module(module), name)
-        is importlib.import_module("studies.control").write_report
-    )
-
-
-# ---- (b) the analysis does not import the report -------------------------------------------
-def test_the_analysis_never_imports_the_report():
-    imported = imports(Path(analysis.__file__), "studies.control")
-    assert not {
-        m
-        for m in imported
-        if m == "studies.control.report"
-        or m.startswith("studies.control.report.")
-        or m in ("studies.control", "studies.control_study")
-        or m.split(".")[0] == "matplotlib"
-    }, imported
-    # and at run time: the workers' ``_run`` loads the package and its analysis only
-    code = (
-        "import sys, studies.control, studies.control.analysis, studies.control_study; "
-        "assert 'studies.control.report' not in sys.modules, 'report imported'; "
-        "assert 'matplotlib' not in sys.modules, 'matplotlib imported'"
-    )
-    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
-
-
-def test_the_old_name_is_the_package():
-    import studies.control as control
-    import studies.control_study as old
-
-    assert old is control
-    assert old.findings is report.findings and old.metrics is analysis.metrics
-    with pytest.raises(AttributeError, match="no_such_name"):
-        control.no_such_name  # noqa: B018
-    for module in ("studies.control", "studies.control_study"):
-        subprocess.run(
-            [sys.executable, "-m", module, "--help"], check=True, cwd=ROOT, capture_output=True
-        )
-
-
-# ---- (c) no report text names an issue ------------------------------------------------------
-def test_no_report_text_names_an_issue():
-    texts = {
-        "template": report.template().template,
-        "notes": "\n".join(report.NOTES.values()),
-        "published": _published(),
-    }
-    for name, text in texts.items():
-        assert not re.search(r"\bissues?\b", text, re.IGNORECASE), name
-
-
-# ---- (d) the published tables are the summary's ---------------------------------------------
+# ---- (b) the published tables are the summary's ---------------------------------------------
 def test_the_published_tables_are_the_saved_summary(stored, computed):
     """The runs table and the wet window's table of docs/reports/control/control_report.md
     from summary.json (committed beside it), through the report's own table code."""

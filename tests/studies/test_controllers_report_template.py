@@ -1,7 +1,9 @@
 """The controller-design report's structure: its prose is a template whose fields are all
-computed (studies/controllers/report.md.in, filled by studies.controllers.report), the analysis
-never imports the report, the report names no issue, and the published report's numbers are
-the code's where they are cheap to recompute.
+computed (studies/controllers/report.md.in, filled by studies.controllers.report), the quick
+report names no issue, and the published report's numbers are the code's where they are cheap
+to recompute. What every study package shares (the template ships, the analysis never imports
+the report, the old name, no issue in the template, its wordings or the published report) is
+in test_report_packages.py.
 
 The study stores no results beside its report, so the fields come from one quick run
 (``write_report(quick=True)``, about 20 s, the figures included); the fields that do not depend
@@ -11,14 +13,10 @@ drive's delay loops) must equal the published report's.
 """
 
 import re
-import subprocess
-import sys
-import tomllib
-from importlib.resources import files
 from pathlib import Path
 
 import pytest
-from template_checks import assert_fields_match, assert_template_shipped, imports
+from template_checks import assert_fill_checks, template_parts
 
 import studies.controllers as controllers
 from drives.slip_gains import DESIGNED_GAINS
@@ -151,15 +149,6 @@ def quick(tmp_path_factory):
     return out, text, kept["results"], report.numbers(kept["results"], elapsed)
 
 
-def _parts(text: str):
-    """(literal text, the field after it or None) pieces of a template's text."""
-    pos = 0
-    for m in re.finditer(r"\$\{(\w+)\}|\$(\w+)", text):
-        yield text[pos : m.start()], m.group(1) or m.group(2)
-        pos = m.end()
-    yield text[pos:], None
-
-
 def read_fields(text: str, quick: bool = False) -> dict[str, str]:
     """The fields of a rendered report, read back through the template's prose (None if the
     text is not the template's). Two fields stand side by side in the template (a list and
@@ -172,7 +161,7 @@ def read_fields(text: str, quick: bool = False) -> dict[str, str]:
     }
     given = {k: (v if quick else "") for k, v in notes.items()}
     pattern, names = "", []
-    for literal, name in _parts(report.template().template):
+    for literal, name in template_parts(report.template().template):
         pattern += re.escape(literal)
         if name in given:
             pattern += re.escape(given[name])
@@ -185,17 +174,9 @@ def read_fields(text: str, quick: bool = False) -> dict[str, str]:
 
 
 # ---- (a) the template's fields and the computed ones are the same set ----------------------
-def test_every_template_field_is_computed_and_every_computed_field_is_used(quick):
+def test_the_fields_fill_the_template(quick):
     _, _, _, fields = quick
-    assert_fields_match(report.template(), fields)
-
-
-def test_a_missing_field_fails_the_fill(quick):
-    _, _, _, fields = quick
-    partial = dict(fields)
-    del partial["circuit_sections"]
-    with pytest.raises(KeyError, match="circuit_sections"):
-        report.fill(partial)
+    assert_fill_checks(report, fields, "circuit_sections")
 
 
 def test_the_report_is_its_fields_filled_into_the_template(quick):
@@ -208,64 +189,7 @@ def test_the_report_is_its_fields_filled_into_the_template(quick):
     assert changed.count("<W>") == 1
 
 
-def test_the_template_ships_with_the_package():
-    assert (files("studies.controllers") / report.TEMPLATE).is_file()
-    assert_template_shipped("controllers")
-    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
-    studies = pyproject["project"]["entry-points"]["exuloco.studies"]
-    # the old name is an alias of the package: either entry point loads it
-    assert studies["controllers"] in (
-        "studies.controllers:write_report",
-        "studies.controller_design:write_report",
-    )
-
-
-# ---- (b) the analysis does not import the report -------------------------------------------
-def _imports(path: Path) -> set[str]:
-    return imports(path, "studies.controllers")
-
-
-def test_the_analysis_never_imports_the_report():
-    imported = _imports(Path(analysis.__file__))
-    assert not {
-        m
-        for m in imported
-        if m == "studies.controllers.report"
-        or m.startswith("studies.controllers.report.")
-        or m in ("studies.controllers", "studies.controller_design")
-    }, imported
-    # and at run time: importing the analysis (and the package, whose report names load on
-    # first use) leaves the report unimported
-    code = (
-        "import sys, studies.controllers, studies.controllers.analysis; "
-        "assert 'studies.controllers.report' not in sys.modules, 'report imported'"
-    )
-    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
-
-
-def test_the_import_check_sees_relative_and_absolute_imports(tmp_path):
-    f = tmp_path / "x.py"
-    f.write_text(
-        "from . import report\nfrom .report import render\nimport studies.controllers.report\n"
-    )
-    assert {"studies.controllers.report", "studies.controllers.report.render"} <= _imports(f)
-
-
-def test_the_old_name_is_the_package():
-    import studies.controller_design as old
-
-    assert old is controllers
-    assert old.render is report.render and old.run_study is analysis.run_study
-    assert old.write_report is controllers.write_report
-    with pytest.raises(AttributeError, match="no_such_name"):
-        controllers.no_such_name  # noqa: B018
-    for module in ("studies.controllers", "studies.controller_design"):
-        subprocess.run(
-            [sys.executable, "-m", module, "--help"], check=True, cwd=ROOT, capture_output=True
-        )
-
-
-# ---- the quick report: its figures, sections and notes --------------------------------------
+# ---- (b) the quick report: its figures, sections and notes ----------------------------------
 def test_the_quick_report_links_its_figures(quick):
     out, text, _, _ = quick
     images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", text)
@@ -299,16 +223,15 @@ def test_the_quick_report_links_its_figures(quick):
     assert "**The paper's gains on the series circuit are unstable" in series
 
 
-# ---- (c) no issue named --------------------------------------------------------------------
+# ---- (c) no issue named -------------------------------------------------------------------
 def test_no_report_text_names_an_issue(quick):
-    """The report says what a value is, not which issue or brief asked for it: its template,
-    its wordings, the rendered quick report and the published one."""
+    """The report says what a value is, not which issue or brief asked for it: beyond what
+    test_report_packages.py reads (the template, NOTES, the published report), all of
+    report.py's text and the rendered quick report."""
     _, text, _, _ = quick
     sources = {
-        "template": report.template().template,
         "report.py": Path(report.__file__).read_text(encoding="utf-8"),
         "quick report": text,
-        "published report": PUBLISHED.read_text(encoding="utf-8"),
     }
     for name, source in sources.items():
         assert not re.search(r"\bissues?\b", source, flags=re.IGNORECASE), name

@@ -1,17 +1,15 @@
 """The DC-circuit report's structure: its prose is a template whose fields are all computed
-(studies/dc_circuit/report.md.in, filled by studies.dc_circuit.report), the analysis never
-imports the report, and the published report is the template's prose. The study stores no
-rows beside its report, so the rows here are made up (the sweep runs for minutes)."""
+(studies/dc_circuit/report.md.in, filled by studies.dc_circuit.report), and the published
+report is the template's prose. The study stores no rows beside its report, so the rows here
+are made up (the sweep runs for minutes). What every study package shares (the template ships,
+the analysis never imports the report, the package's names, no issue named) is in
+test_report_packages.py."""
 
 import re
-import subprocess
-import sys
-import tomllib
-from importlib.resources import files
 from pathlib import Path
 
 import pytest
-from template_checks import assert_fields_match, assert_template_shipped, imports
+from template_checks import assert_fill_checks, template_parts
 
 from studies.dc_circuit import analysis, report
 
@@ -57,64 +55,12 @@ def computed():
 
 
 # ---- (a) the template's fields and the computed ones are the same set ----------------------
-def test_every_template_field_is_computed_and_every_computed_field_is_used(computed):
+def test_the_fields_fill_the_template(computed):
     fields, _ = computed
-    assert_fields_match(report.template(), fields)
+    assert_fill_checks(report, fields, "wall")
 
 
-def test_a_missing_field_fails_the_fill(computed):
-    fields, _ = computed
-    partial = dict(fields)
-    del partial["wall"]
-    with pytest.raises(KeyError, match="wall"):
-        report.fill(partial)
-
-
-def test_the_template_ships_with_the_package():
-    assert (files("studies.dc_circuit") / report.TEMPLATE).is_file()
-    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
-    assert_template_shipped("dc_circuit")
-    studies = pyproject["project"]["entry-points"]["exuloco.studies"]
-    assert studies["dc-circuit"] == "studies.dc_circuit:write_report"
-
-
-# ---- (b) the analysis does not import the report -------------------------------------------
-def _imports(path: Path) -> set[str]:
-    return imports(path, "studies.dc_circuit")
-
-
-def test_the_analysis_never_imports_the_report():
-    imported = _imports(Path(analysis.__file__))
-    assert not {
-        m
-        for m in imported
-        if m == "studies.dc_circuit.report"
-        or m.startswith("studies.dc_circuit.report.")
-        or m == "studies.dc_circuit"
-    }, imported
-    code = (
-        "import sys, studies.dc_circuit, studies.dc_circuit.analysis; "
-        "assert 'studies.dc_circuit.report' not in sys.modules, 'report imported'"
-    )
-    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
-
-
-def test_the_package_exports_the_names_and_runs_as_a_module():
-    import studies.dc_circuit as pkg
-
-    assert pkg.numbers is report.numbers and pkg.run_cases is analysis.run_cases
-    assert pkg.CASES is analysis.CASES and callable(pkg.write_report)
-    with pytest.raises(AttributeError, match="no_such_name"):
-        pkg.no_such_name  # noqa: B018
-    subprocess.run(
-        [sys.executable, "-m", "studies.dc_circuit", "--help"],
-        check=True,
-        cwd=ROOT,
-        capture_output=True,
-    )
-
-
-# ---- (c) the rendered numbers are the rows' -----------------------------------------------
+# ---- (b) the rendered numbers are the rows' -----------------------------------------------
 def test_rendered_numbers_come_from_the_rows(computed):
     fields, text = computed
     assert f"wet-steady traction {AC['traction'] / 1e3:.1f} kN (locomotive)" in text
@@ -148,14 +94,14 @@ def test_the_reading_says_the_same_when_the_wet_rail_holds_every_request():
     assert "sets the difference" in differs and "pull the same" not in differs
 
 
-# ---- (d) the published report is the template's prose --------------------------------------
+# ---- (c) the published report is the template's prose --------------------------------------
 def test_the_published_report_is_the_template_filled():
     """Every fixed character of the published report is the template's: its fields, read
     back from the report, fill the template to the report byte for byte."""
     tmpl = report.template()
     published = PUBLISHED.read_text(encoding="utf-8")
     pattern, names = "", []
-    for literal, name in _parts(tmpl.template):
+    for literal, name in template_parts(tmpl.template):
         pattern += re.escape(literal)
         if name:
             pattern += f"(?P<{name}>.*?)" if name not in names else f"(?P={name})"
@@ -166,12 +112,3 @@ def test_the_published_report_is_the_template_filled():
     assert match["figure"] == report.FIGURE
     assert match["scenario"] == analysis.SCENARIO
     assert match["table_rows"].count("\n") + 1 == 2 * len(analysis.CASES)
-
-
-def _parts(text: str):
-    """(literal text, the field after it or None) pieces of a template's text."""
-    pos = 0
-    for m in re.finditer(r"\$\{(\w+)\}|\$(\w+)", text):
-        yield text[pos : m.start()], m.group(1) or m.group(2)
-        pos = m.end()
-    yield text[pos:], None

@@ -1,20 +1,16 @@
 """The modal report's structure: its prose is a template whose fields are all computed
-(studies/modal/report.md.in, filled by studies.modal.report), and the analysis never imports
-the report."""
+(studies/modal/report.md.in, filled by studies.modal.report), and the rendered numbers and
+sentences are the analysis'. What every study package shares (the template ships, the analysis
+never imports the report, the old name, no issue named) is in test_report_packages.py."""
 
 import re
-import subprocess
-import sys
-from importlib.resources import files
-from pathlib import Path
 
 import pytest
-from template_checks import assert_fields_match, assert_template_shipped, imports
+from template_checks import assert_fill_checks
 
 from exuloco.inputs.parameters import PARAMETER_SETS, TABLE2_SET
 from studies.modal import KMH, identification, report
 
-ROOT = Path(__file__).resolve().parents[2]
 GT = PARAMETER_SETS["gt46ace"]
 STORED = PARAMETER_SETS[TABLE2_SET]
 OP = {"speed": 45 * KMH, "notch": 8, "friction": "dry"}
@@ -28,54 +24,12 @@ def computed():
 
 
 # ---- (a) the template's fields and the computed ones are the same set ----------------------
-def test_every_template_field_is_computed_and_every_computed_field_is_used(computed):
+def test_the_fields_fill_the_template(computed):
     _, fields, _ = computed
-    assert_fields_match(report.template(), fields)
+    assert_fill_checks(report, fields, "speed_kmh")
 
 
-def test_a_missing_field_fails_the_fill(computed):
-    _, fields, _ = computed
-    partial = dict(fields)
-    del partial["speed_kmh"]
-    with pytest.raises(KeyError, match="speed_kmh"):
-        report.fill(partial)
-
-
-def test_the_template_ships_with_the_package():
-    assert (files("studies.modal") / report.TEMPLATE).is_file()
-    assert_template_shipped("modal")
-
-
-# ---- (b) the analysis does not import the report -------------------------------------------
-def _imports(path: Path) -> set[str]:
-    return imports(path, "studies.modal")
-
-
-def test_identification_never_imports_the_report():
-    imported = _imports(Path(identification.__file__))
-    assert not {
-        m
-        for m in imported
-        if m == "studies.modal.report"
-        or m.startswith("studies.modal.report.")
-        or m == "studies.modal"
-        or m.startswith("studies._modal_report")
-    }, imported
-    # and at run time: importing the analysis leaves the report unimported
-    code = (
-        "import sys, studies.modal.identification; "
-        "assert 'studies.modal.report' not in sys.modules, 'report imported'"
-    )
-    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
-
-
-def test_the_import_check_sees_relative_and_absolute_imports(tmp_path):
-    f = tmp_path / "x.py"
-    f.write_text("from . import report\nfrom .report import render\nimport studies.modal.report\n")
-    assert {"studies.modal.report", "studies.modal.report.render"} <= _imports(f)
-
-
-# ---- (c) the rendered numbers are the computed ones ----------------------------------------
+# ---- (b) the rendered numbers are the computed ones ----------------------------------------
 def test_rendered_numbers_come_from_the_computed_fields(computed):
     analysis, fields, text = computed
     by_run = {r["label"]: r for r in analysis["run"]["rows"]}

@@ -1,17 +1,15 @@
 """The sensitivity report's structure: its prose is a template whose fields are all computed
-(studies/sensitivity/report.md.in, filled by studies.sensitivity.report), the analysis never
-imports the report, and the published sweep renders the published report."""
+(studies/sensitivity/report.md.in, filled by studies.sensitivity.report), and the published
+sweep renders the published report. What every study package shares (the template ships, the
+analysis never imports the report nor matplotlib, the package's names, no issue named) is in
+test_report_packages.py."""
 
 import dataclasses
-import importlib
 import re
-import subprocess
-import sys
-import tomllib
 from pathlib import Path
 
 import pytest
-from template_checks import assert_fields_match, assert_template_shipped, imports
+from template_checks import assert_fill_checks
 
 from studies.sensitivity import analysis, report
 
@@ -50,76 +48,12 @@ def computed(stored):
 
 
 # ---- (a) the template's fields and the computed ones are the same set ----------------------
-def test_every_template_field_is_computed_and_every_computed_field_is_used(computed):
+def test_the_fields_fill_the_template(computed):
     fields, _ = computed
-    assert_fields_match(report.template(), fields)
+    assert_fill_checks(report, fields, "values_table")
 
 
-def test_a_missing_field_fails_the_fill(computed):
-    fields, _ = computed
-    partial = dict(fields)
-    del partial["values_table"]
-    with pytest.raises(KeyError, match="values_table"):
-        report.fill(partial)
-
-
-def test_the_template_ships_with_the_package():
-    assert_template_shipped("sensitivity")
-    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
-    target = pyproject["project"]["entry-points"]["exuloco.studies"]["sensitivity"]
-    assert target == "studies.sensitivity:write_report"
-    module, name = target.split(":")
-    assert (
-        getattr(importlib.import_module(module), name)
-        is importlib.import_module("studies.sensitivity").write_report
-    )
-
-
-# ---- (b) the analysis does not import the report -------------------------------------------
-def test_the_analysis_never_imports_the_report():
-    imported = imports(Path(analysis.__file__), "studies.sensitivity")
-    assert not {
-        m
-        for m in imported
-        if m == "studies.sensitivity.report"
-        or m.startswith("studies.sensitivity.report.")
-        or m == "studies.sensitivity"
-        or m.split(".")[0] == "matplotlib"
-    }, imported
-    code = (
-        "import sys, studies.sensitivity, studies.sensitivity.analysis; "
-        "assert 'studies.sensitivity.report' not in sys.modules, 'report imported'; "
-        "assert 'matplotlib' not in sys.modules, 'matplotlib imported'"
-    )
-    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
-
-
-def test_the_package_runs_and_names_its_report_lazily():
-    import studies.sensitivity as sensitivity
-
-    assert sensitivity.numbers is report.numbers and sensitivity.metrics is analysis.metrics
-    with pytest.raises(AttributeError, match="no_such_name"):
-        sensitivity.no_such_name  # noqa: B018
-    subprocess.run(
-        [sys.executable, "-m", "studies.sensitivity", "--help"],
-        check=True,
-        cwd=ROOT,
-        capture_output=True,
-    )
-
-
-# ---- (c) no report text names an issue ------------------------------------------------------
-def test_no_report_text_names_an_issue():
-    texts = {
-        "template": report.template().template,
-        "notes": "\n".join(report.NOTES.values()),
-        "published": _published(),
-    }
-    for name, text in texts.items():
-        assert not re.search(r"\bissues?\b", text, re.IGNORECASE), name
-
-
-# ---- (d) the numbers are the sweep's ---------------------------------------------------------
+# ---- (b) the numbers are the sweep's ---------------------------------------------------------
 def test_rendered_numbers_come_from_the_sweep(stored, computed):
     fields, text = computed
     table = stored["table"]
@@ -160,7 +94,7 @@ def test_conditional_sections_follow_the_sweep(stored):
     assert failed["failed_section"].endswith(": ValueError: x")
 
 
-# ---- (e) the published sweep renders the published report ----------------------------------
+# ---- (c) the published sweep renders the published report ----------------------------------
 def test_the_published_sweep_renders_the_published_report(computed):
     """docs/reports/sensitivity/sweep/ (committed) gives the report's Markdown byte for byte."""
     _, text = computed

@@ -1,17 +1,14 @@
 """The start report's structure: its prose is a template whose fields are all computed
-(studies/start/report.md.in, filled by studies.start.report), the analysis never imports the
-report, and the published rows render the published reports."""
+(studies/start/report.md.in, filled by studies.start.report), and the published rows render
+the published reports. What every study package shares (the template ships, the analysis never
+imports the report, the old name, no issue named) is in test_report_packages.py."""
 
 import json
 import re
-import subprocess
-import sys
-import tomllib
-from importlib.resources import files
 from pathlib import Path
 
 import pytest
-from template_checks import assert_fields_match, assert_template_shipped, imports
+from template_checks import assert_fill_checks
 
 from studies.start import analysis, report
 
@@ -54,71 +51,12 @@ def computed(stored):
 
 
 # ---- (a) the template's fields and the computed ones are the same set ----------------------
-def test_every_template_field_is_computed_and_every_computed_field_is_used(computed):
+def test_the_fields_fill_the_template(computed):
     fields, _ = computed
-    assert_fields_match(report.template(), fields)
+    assert_fill_checks(report, fields, "start_wall")
 
 
-def test_a_missing_field_fails_the_fill(computed):
-    fields, _ = computed
-    partial = dict(fields)
-    del partial["start_wall"]
-    with pytest.raises(KeyError, match="start_wall"):
-        report.fill(partial)
-
-
-def test_the_template_ships_with_the_package():
-    assert (files("studies.start") / report.TEMPLATE).is_file()
-    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
-    assert_template_shipped("start")
-    studies = pyproject["project"]["entry-points"]["exuloco.studies"]
-    assert studies["start"] == "studies.start:write_report"
-
-
-# ---- (b) the analysis does not import the report -------------------------------------------
-def _imports(path: Path) -> set[str]:
-    return imports(path, "studies.start")
-
-
-def test_the_analysis_never_imports_the_report():
-    imported = _imports(Path(analysis.__file__))
-    assert not {
-        m
-        for m in imported
-        if m == "studies.start.report"
-        or m.startswith("studies.start.report.")
-        or m in ("studies.start", "studies.start_study")
-    }, imported
-    # and at run time: importing the analysis (and the package, whose report names load on
-    # first use) leaves the report unimported
-    code = (
-        "import sys, studies.start, studies.start.analysis; "
-        "assert 'studies.start.report' not in sys.modules, 'report imported'"
-    )
-    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
-
-
-def test_the_import_check_sees_relative_and_absolute_imports(tmp_path):
-    f = tmp_path / "x.py"
-    f.write_text("from . import report\nfrom .report import render\nimport studies.start.report\n")
-    assert {"studies.start.report", "studies.start.report.render"} <= _imports(f)
-
-
-def test_the_old_name_is_the_package():
-    import studies.start as start
-    import studies.start_study as old
-
-    assert old is start
-    assert old.findings is report.findings and old.run_start is analysis.run_start
-    with pytest.raises(AttributeError, match="no_such_name"):
-        start.no_such_name  # noqa: B018
-    for module in ("studies.start", "studies.start_study"):
-        subprocess.run(
-            [sys.executable, "-m", module, "--help"], check=True, cwd=ROOT, capture_output=True
-        )
-
-
-# ---- (c) the rendered numbers are the rows' -----------------------------------------------
+# ---- (b) the rendered numbers are the rows' -----------------------------------------------
 def test_rendered_numbers_come_from_the_rows(stored, computed):
     fields, text = computed
     rows = stored["rows"]
@@ -153,7 +91,7 @@ def test_conditional_sections_follow_the_rows(stored):
     assert other["findings"].endswith(report.NOTES["uncertainty_other_locomotive"])
 
 
-# ---- (d) the published rows render the published reports ----------------------------------
+# ---- (c) the published rows render the published reports ----------------------------------
 @pytest.mark.parametrize("folder", sorted(FOLDERS))
 def test_the_published_rows_render_the_published_report(folder):
     path = ROOT / "docs/reports" / folder

@@ -1,19 +1,17 @@
 """The uncertainty report's structure: its prose is a template whose fields are all computed
-(studies/uncertainty/report.md.in, filled by studies.uncertainty.report), the analysis never
-imports the report, and the published summary renders the published report."""
+(studies/uncertainty/report.md.in, filled by studies.uncertainty.report), and the published
+summary renders the published report. What every study package shares (the template ships,
+the analysis never imports the report, the old name, no issue named) is in
+test_report_packages.py."""
 
 import copy
 import json
-import subprocess
-import sys
-import tomllib
-from importlib.resources import files
 from pathlib import Path
 
 import pytest
-from template_checks import assert_fields_match, assert_template_shipped, imports
+from template_checks import assert_fill_checks
 
-from studies.uncertainty import analysis, report
+from studies.uncertainty import report
 
 ROOT = Path(__file__).resolve().parents[2]
 PUBLISHED = ROOT / "docs/reports/uncertainty"
@@ -31,78 +29,12 @@ def computed(summary):
 
 
 # ---- (a) the template's fields and the computed ones are the same set ----------------------
-def test_every_template_field_is_computed_and_every_computed_field_is_used(computed):
+def test_the_fields_fill_the_template(computed):
     fields, _ = computed
-    assert_fields_match(report.template(), fields)
+    assert_fill_checks(report, fields, "sobol_base")
 
 
-def test_a_missing_field_fails_the_fill(computed):
-    fields, _ = computed
-    partial = dict(fields)
-    del partial["sobol_base"]
-    with pytest.raises(KeyError, match="sobol_base"):
-        report.fill(partial)
-
-
-def test_the_template_ships_with_the_package():
-    assert (files("studies.uncertainty") / report.TEMPLATE).is_file()
-    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
-    assert_template_shipped("uncertainty")
-    studies = pyproject["project"]["entry-points"]["exuloco.studies"]
-    assert studies["uncertainty"] == "studies.uncertainty:write_report"
-
-
-# ---- (b) the analysis does not import the report -------------------------------------------
-def _imports(path: Path) -> set[str]:
-    return imports(path, "studies.uncertainty")
-
-
-def test_the_analysis_never_imports_the_report():
-    imported = _imports(Path(analysis.__file__))
-    assert not {
-        m
-        for m in imported
-        if m == "studies.uncertainty.report"
-        or m.startswith("studies.uncertainty.report.")
-        or m == "studies.uncertainty"
-        or m.startswith("studies._uncertainty_report")
-    }, imported
-    # and at run time: importing the analysis (and the package, whose report names load on
-    # first use) leaves the report unimported
-    code = (
-        "import sys, studies.uncertainty.analysis; "
-        "assert not {'studies.uncertainty.report', 'studies._uncertainty_report'} "
-        "& set(sys.modules), 'report imported'"
-    )
-    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
-
-
-def test_the_import_check_sees_relative_and_absolute_imports(tmp_path):
-    f = tmp_path / "x.py"
-    f.write_text(
-        "from . import report\nfrom .report import render\nimport studies.uncertainty.report\n"
-    )
-    assert {"studies.uncertainty.report", "studies.uncertainty.report.render"} <= _imports(f)
-
-
-def test_the_old_names_are_the_package():
-    import studies._uncertainty_report as old
-
-    assert old is report
-    import studies.uncertainty as u
-
-    assert u.published_summary is report.published_summary and u.verdict is report.verdict
-    with pytest.raises(AttributeError, match="no_such_name"):
-        u.no_such_name  # noqa: B018
-    subprocess.run(
-        [sys.executable, "-m", "studies.uncertainty", "--help"],
-        check=True,
-        cwd=ROOT,
-        capture_output=True,
-    )
-
-
-# ---- (c) the rendered numbers are the summary's --------------------------------------------
+# ---- (b) the rendered numbers are the summary's --------------------------------------------
 def test_rendered_numbers_come_from_the_summary(summary, computed):
     fields, text = computed
     b = summary["budget"]
@@ -139,7 +71,7 @@ def test_conditional_sections_follow_the_summary(summary):
     assert "## Failed runs" not in report.fill(f)
 
 
-# ---- (d) the published summary renders the published report -------------------------------
+# ---- (c) the published summary renders the published report -------------------------------
 def test_the_published_summary_renders_the_published_report(summary, tmp_path):
     text = report.render(summary, tmp_path)
     assert text == (PUBLISHED / "uncertainty_report.md").read_text(encoding="utf-8")

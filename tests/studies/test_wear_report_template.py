@@ -1,31 +1,28 @@
 """The wear report's structure: its prose is a template whose fields are all computed
-(studies/wear/report.md.in, filled by studies.wear.report), the analysis never imports the
-report (nor matplotlib), and the published runs render the published report."""
+(studies/wear/report.md.in, filled by studies.wear.report; its discussion by
+discussion.md.in), and the published runs render the published report. What every study
+package shares (the templates ship, the analysis never imports the report nor matplotlib, the
+old name, no issue named) is in test_report_packages.py."""
 
-import importlib
 import json
 import re
-import subprocess
-import sys
-import tomllib
 from importlib.resources import files
 from pathlib import Path
+from string import Template
 
 import numpy as np
 import pytest
-from template_checks import assert_fields_match, assert_template_shipped, imports
+from template_checks import assert_fill_checks
 
 from contact.wear import N_PER_MM2
 from studies.wear import analysis, report
 
 ROOT = Path(__file__).resolve().parents[2]
 PUBLISHED = ROOT / "docs/reports/wear"
-#: the published folders and the locomotive each ran on
-FOLDERS = {"wear": None, "wear-ac4400cw": "ac4400cw"}
 
 
-def _published(folder: Path = PUBLISHED) -> str:
-    return (folder / "wear_report.md").read_text(encoding="utf-8")
+def _published() -> str:
+    return (PUBLISHED / "wear_report.md").read_text(encoding="utf-8")
 
 
 def _wall_and_cores(text: str) -> tuple[float, int]:
@@ -42,87 +39,20 @@ def fields():
 
 
 # ---- (a) the template's fields and the computed ones are the same set ----------------------
-def test_the_discussion_is_a_shipped_template_whose_fields_are_all_filled():
-    from string import Template
-
-    assert_template_shipped("wear")
+def test_the_discussion_template_names_its_numbers():
+    """The discussion's template (shipped and a valid template: test_report_packages.py) has
+    the fields the discussion fills."""
     text = Template((files("studies.wear") / report.DISCUSSION).read_text(encoding="utf-8"))
     assert text.is_valid() and {"lead_loss", "uncertainty", "step_ms"} <= set(
         text.get_identifiers()
     )
 
 
-def test_every_template_field_is_computed_and_every_computed_field_is_used(fields):
-    assert_fields_match(report.template(), fields)
+def test_the_fields_fill_the_template(fields):
+    assert_fill_checks(report, fields, "verdict_table")
 
 
-def test_a_missing_field_fails_the_fill(fields):
-    partial = dict(fields)
-    del partial["verdict_table"]
-    with pytest.raises(KeyError, match="verdict_table"):
-        report.fill(partial)
-
-
-def test_the_template_ships_with_the_package():
-    assert_template_shipped("wear")
-    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
-    target = pyproject["project"]["entry-points"]["exuloco.studies"]["wear"]
-    module, name = target.split(":")
-    # studies.wear:write_report, or the old name's shim: the same function
-    assert (
-        getattr(importlib.import_module(module), name)
-        is importlib.import_module("studies.wear").write_report
-    )
-
-
-# ---- (b) the analysis does not import the report -------------------------------------------
-def test_the_analysis_never_imports_the_report():
-    imported = imports(Path(analysis.__file__), "studies.wear")
-    assert not {
-        m
-        for m in imported
-        if m == "studies.wear.report"
-        or m.startswith("studies.wear.report.")
-        or m in ("studies.wear", "studies.wear_study")
-    }, imported
-    # and at run time: the simulating workers import the package and its analysis only, which
-    # leave the report and matplotlib unimported (``dominant_frequency`` imports the spectrum,
-    # beside the figures, when it measures)
-    code = (
-        "import sys, studies.wear, studies.wear.analysis, studies.wear_study; "
-        "assert 'studies.wear.report' not in sys.modules, 'report imported'; "
-        "assert 'matplotlib' not in sys.modules, 'matplotlib imported'"
-    )
-    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
-
-
-def test_the_old_name_is_the_package():
-    import studies.wear as wear
-    import studies.wear_study as old
-
-    assert old is wear
-    assert old.claims is report.claims and old.run_all is analysis.run_all
-    assert old.settling_time is analysis.settling_time
-    with pytest.raises(AttributeError, match="no_such_name"):
-        wear.no_such_name  # noqa: B018
-    for module in ("studies.wear", "studies.wear_study"):
-        subprocess.run(
-            [sys.executable, "-m", module, "--help"], check=True, cwd=ROOT, capture_output=True
-        )
-
-
-# ---- (c) no report text names an issue ------------------------------------------------------
-def test_no_report_text_names_an_issue():
-    texts = {
-        "template": report.template().template,
-        "notes": "\n".join(report.NOTES.values()),
-        **{folder: _published(ROOT / "docs/reports" / folder) for folder in FOLDERS},
-    }
-    for name, text in texts.items():
-        assert not re.search(r"\bissues?\b", text, re.IGNORECASE), name
-
-
-# ---- (d) the numbers are the runs' -----------------------------------------------------------
+# ---- (b) the numbers are the runs' -----------------------------------------------------------
 class _Saved:
     """A stand-in for a run from its saved summary (summary.json): what the runs table and
     Table 4 read, in SI."""
@@ -194,7 +124,7 @@ def test_the_figure_names_are_the_drawn_ones():
     assert published == [f for name in analysis.SCENARIOS for f in report.figure_files(name)]
 
 
-# ---- (e) the published runs render the published report ------------------------------------
+# ---- (c) the published runs render the published report ------------------------------------
 @pytest.mark.skipif(
     not (PUBLISHED / "runs").is_dir(),
     reason="docs/reports/wear/runs/ is not committed (hundreds of MB): `exuloco study wear "
