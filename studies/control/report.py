@@ -112,7 +112,8 @@ def fig_plane(runs: list, front_of: dict, out: Path) -> Path:
         ax.set_xlabel("locomotive wear rate, wet 14-20 s [g/s]")
         ax.set_ylabel("locomotive traction, wet 14-20 s [kN]")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=6.5, ncol=2)
+        if ax.get_legend_handles_labels()[0]:  # a quick run leaves some circuits' panels empty
+            ax.legend(fontsize=6.5, ncol=2)
     fig.suptitle(
         "Traction against wear in the wet (dry-wet-dry-polach): each circuit's "
         "controllers and the steady front a creep set point reaches on the contact "
