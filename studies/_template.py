@@ -7,6 +7,7 @@ A study package (``studies/<name>/``) keeps its report's fixed prose in ``report
 
 from __future__ import annotations
 
+import importlib
 from importlib.resources import files
 from string import Template
 
@@ -22,3 +23,17 @@ def load(package: str) -> Template:
 def fill(package: str, fields: dict) -> str:
     """The template of ``package`` with ``fields`` substituted (KeyError naming a missing one)."""
     return load(package).substitute(fields)
+
+
+def lazy_report(package: str, names):
+    """A module ``__getattr__`` for ``package`` that imports its report on first use of one
+    of ``names`` (so the analysis and worker processes leave the report, and matplotlib,
+    unimported); any other name is an AttributeError."""
+    names = frozenset(names)
+
+    def __getattr__(name: str):
+        if name in names:
+            return getattr(importlib.import_module(f"{package}.report"), name)
+        raise AttributeError(f"module {package!r} has no attribute {name!r}")
+
+    return __getattr__

@@ -39,6 +39,7 @@ import time
 from pathlib import Path
 
 from exuloco.io import write_text
+from studies import _template
 from studies.control.analysis import (
     CASES,
     CHECK_CASES,
@@ -122,12 +123,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
-    if name in _FROM_REPORT:
-        from studies.control import report
-
-        return getattr(report, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = _template.lazy_report(__name__, _FROM_REPORT)
 
 
 def write_report(out, client=None, quick: bool = False) -> Path:

@@ -59,6 +59,7 @@ import time
 from pathlib import Path
 
 from exuloco.io import write_text
+from studies import _template
 from studies.controllers.analysis import (
     AC_INVERTER_DELAY,
     CIRCUIT_SPEEDS,
@@ -232,12 +233,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
-    if name in _FROM_REPORT:
-        from studies.controllers import report
-
-        return getattr(report, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = _template.lazy_report(__name__, _FROM_REPORT)
 
 
 def write_report(out_dir, quick: bool = False) -> Path:

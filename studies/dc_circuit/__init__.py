@@ -35,6 +35,7 @@ import time
 from pathlib import Path
 
 from exuloco.io import write_text
+from studies import _template
 from studies.dc_circuit.analysis import CASES, SCENARIO, redesigned_gains, run_cases
 
 #: the report's names the package re-exports, imported on first use (``__getattr__``): the
@@ -52,12 +53,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
-    if name in _FROM_REPORT:
-        from studies.dc_circuit import report
-
-        return getattr(report, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = _template.lazy_report(__name__, _FROM_REPORT)
 
 
 def write_report(out) -> Path:

@@ -41,6 +41,7 @@ import json
 from pathlib import Path
 
 from exuloco.io import write_text
+from studies import _template
 from studies.start.analysis import (
     DRIVES,
     MAP_DURATION,
@@ -100,12 +101,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
-    if name in _FROM_REPORT:
-        from studies.start import report
-
-        return getattr(report, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = _template.lazy_report(__name__, _FROM_REPORT)
 
 
 def write_report(out, with_map: bool = False, variants=VARIANTS, params: str | None = None) -> Path:

@@ -30,6 +30,7 @@ from pathlib import Path
 
 from exuloco.io import write_text
 from exuloco.sweeps.gsa import factor  # noqa: F401  (the tests read it through the package)
+from studies import _template
 from studies.uncertainty.analysis import (
     DEFAULT_BUDGET,
     DRIVES,
@@ -93,12 +94,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
-    if name in _FROM_REPORT:
-        from studies.uncertainty import report
-
-        return getattr(report, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = _template.lazy_report(__name__, _FROM_REPORT)
 
 
 def render_summary(summary: dict, out) -> Path:

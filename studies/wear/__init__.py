@@ -38,6 +38,7 @@ from pathlib import Path
 
 from exuloco.defaults import DEFAULT_STEP
 from exuloco.io import write_text
+from studies import _template
 from studies.wear.analysis import (
     DEFAULT_VARIANTS,
     DRIVES,
@@ -95,12 +96,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
-    if name in _FROM_REPORT:
-        from studies.wear import report
-
-        return getattr(report, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = _template.lazy_report(__name__, _FROM_REPORT)
 
 
 def write_report(
