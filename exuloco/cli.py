@@ -550,7 +550,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sw.set_defaults(func=_sweep)
 
-    # modes: modal analysis (exuloco.locomotive.modal) and the Table 2 report (studies/modal_validation.py)
+    # modes: modal analysis (exuloco.locomotive.modal) and the Table 2 report (studies/modal)
     def _modes(args) -> int:
         from exuloco.locomotive.modal import format_summary, modes_summary
 

@@ -131,7 +131,7 @@ class LocomotiveParameters:
         0,
         1e9,
         plausible=(1.3e6, 3.8e6),
-        evidence="Public 2-D vehicle sets (TTB-2D, studies/modal_validation.py) scaled by radius"
+        evidence="Public 2-D vehicle sets (TTB-2D, studies/modal) scaled by radius"
         " of gyration / bogie spacing give 1.32e6 (Pioneer M) to 3.75e6 (Chinese Star"
         " power car); the uniform box is 3.675e6. A central engine and alternator lower"
         " it.",
@@ -149,7 +149,7 @@ class LocomotiveParameters:
         plausible=(7.0e3, 2.8e4),
         evidence="The same public sets scaled by radius of gyration / half wheelbase give 7.1e3"
         " (Manchester coach) to 2.78e4 (Pioneer M motor bogie); the uniform box is"
-        " 1.437e4 (studies/modal_validation.py identified 2.16e4).",
+        " 1.437e4 (studies/modal identified 2.16e4).",
         affects="bogie pitch modes (Table 2: 3.55 / 4.55 Hz), the AC traction oscillation at"
         " bogie pitch, dynamic axle-load transfer within a bogie",
     )
@@ -539,13 +539,13 @@ class LocomotiveParameters:
         return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
-#: name of the set identified from the paper's Table 2 (studies/modal_validation.py)
+#: name of the set identified from the paper's Table 2 (studies/modal)
 TABLE2_SET = "gt46ace-table2"
 TABLE2_SOURCE = (
     "identified: least squares to paper Table 2 at 45 km/h, notch 8 (2780 kW at the "
-    "rail), dry, studies/modal_validation.py"
+    "rail), dry, studies/modal"
 )
-#: output of ``studies.modal_validation.identify_table2_parameters()`` (running point 45 km/h,
+#: output of ``studies.modal.identify_table2_parameters()`` (running point 45 km/h,
 #: notch 8, dry: the envelope's 2780 kW at the rail, 18.83 kN m per axle at the wheel);
 #: tests/studies/test_modal_validation.py checks that it still is. Refitted when the envelope
 #: went from 3207 kW (the net traction power) to 2780 kW at the rail: it was wheelset_mass
