@@ -98,7 +98,11 @@ def simulate(
         statistics use the stored series, and decimating a sharp transient such as the
         wet-to-dry wear spike moves its standard deviation by up to 1.5 % of the mean).
     max_creep : float
-        ``|creep|`` above this on any axle stops the run as diverged [1].
+        ``|creep|`` above this on any axle stops the run as diverged [1]. Below 1 m/s
+        (``exuloco.defaults.DEFAULT_MIN_SPEED``) creep is slip velocity per 1 m/s, so at a
+        start the default 0.5 stops a wheel slipping at 0.5 m/s, which a creep controller with
+        a crossover speed above 12.5 m/s still holds (0.04 x crossover); starts with such a
+        controller want a higher guard (the studies use 10).
     progress : callable, optional
         Called as ``progress(t, duration)`` about every 0.5 s simulated.
     **traction

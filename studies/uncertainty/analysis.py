@@ -49,6 +49,7 @@ from exuloco.sweeps.gsa import (
     sobol_design,
     sobol_indices,
 )
+from studies.start.analysis import UNGUARDED_CREEP
 
 DRIVES = ("dc-series", "ac", "ac-bogie")
 DWD = "dry-wet-dry-polach"
@@ -263,6 +264,14 @@ def _cases(factors, X) -> dict:
     return cases
 
 
+#: the starts' divergence guard [1]: below 1 m/s the creep is a slip velocity per 1 m/s, so the
+#: default 0.5 stops a wheel slipping at 0.5 m/s, less than the slip a creep controller with a
+#: crossover speed above 12.5 m/s holds (0.04 x crossover); a detuned FOC (rotor-resistance or
+#: magnetising-inductance estimate low) delivers up to 1.2 x its command and slips the light
+#: axles on dry rail until the controller cuts, and those starts then reach 20 km/h (measured:
+#: all 26 the default guard stopped, peak slip 0.54-1.43 m/s). The start study's guard.
+START_CREEP_GUARD = UNGUARDED_CREEP
+
 #: how the fields that depend on sampled ones follow them, as the report states it
 RULES = (
     "follow their rules; on 'dc-series' the series motor's K_s is fitted to each sampled knee "
@@ -340,7 +349,7 @@ def run_design(
             # the package's name for this module's measure: part of every case's inputs
             # (its id), so the published runs resume under it
             measure="studies.uncertainty:measure",
-            options={"step": step},
+            options={"step": step, **({"max_creep": START_CREEP_GUARD} if name == START else {})},
         )
         if progress:
             print(
@@ -470,6 +479,7 @@ def _analyse(
     Ys = outputs_of(factors, Xs, results_s)
     summary = {
         "budget": budget.__dict__,
+        "start_creep_guard": START_CREEP_GUARD,
         "seed": seed,
         "factors": [
             {

@@ -275,6 +275,8 @@ def numbers(summary: dict) -> dict[str, str]:
         "n_sobol_factors": str(len(summary["sobol_factors"])),
         "dwd_duration": f"{b['dwd_duration']:g}",
         "wall_time_min": f"{summary.get('wall_time_s', math.nan) / 60:.1f}",
+        # a summary of before the guard was raised ran the starts at simulate's 0.5
+        "start_creep_guard": f"{summary.get('start_creep_guard', 0.5):g}",
         "quick_note": NOTES["quick"] if b.get("quick") else "",
         "verdicts_table": _verdicts_table(summary),
         "sobol_table": _sobol_table(summary),

@@ -155,3 +155,37 @@ def test_every_corner_of_the_series_circuits_sampled_box_carries_the_top_speed()
         except ValueError:
             refused_without_rules += 1
     assert refused_without_rules > 0
+
+
+def test_a_detuned_fast_crossover_start_slips_and_is_caught_not_diverged():
+    """A FOC whose rotor-resistance estimate is 0.8 x the machine's delivers about 1.19 x its
+    command (textbook detuning); on dry rail from standstill the light axles slip, and a creep
+    controller with a 15 m/s crossover holds slip at 0.04 x 15 = 0.6 m/s (below 1 m/s the
+    model's creep is slip per 1 m/s). simulate's default guard (0.5) calls that a divergence;
+    the study's starts run with ``START_CREEP_GUARD`` and the controller brings the wheel back."""
+    from exuloco import SimulationDiverged, simulate
+    from exuloco.defaults import DEFAULT_MIN_SPEED
+    from exuloco.inputs.scenario import scenario
+    from exuloco.sweeps.cases import cut
+    from studies.uncertainty.analysis import START_CREEP_GUARD
+
+    sc = cut(scenario("start-dry"), 2.5)
+    options = dict(
+        drive="ac",
+        step=4e-3,
+        drive_params={"rotor_resistance_ratio": 0.8},
+        controller_params={"crossover_speed": 15.0},
+    )
+    with pytest.raises(SimulationDiverged, match="creep on axle"):
+        simulate(sc, **options)
+    r = simulate(sc, max_creep=START_CREEP_GUARD, **options)
+    floor = np.maximum(r["vehicle_speed"], DEFAULT_MIN_SPEED)[:, None]
+    slip = np.abs(r["creep"]) * floor  # slip velocity [m/s]
+    assert 0.6 < slip.max() < 1.5  # past the 0.6 m/s hold point, caught well before a runaway
+    assert r["creep_cut"].max() > 0.05  # the controller acted
+    assert slip[-1].max() < 0.8 * slip.max()  # and brought back
+    # the detuned drive's excess torque, built up over the rotor time constant (about 1 s)
+    late = r.window(1.8, 2.5)
+    excess = (r["motor_torque"][late] / r["torque_command"][late]).mean(axis=0)
+    assert 1.1 < excess.max() < 1.3
+    assert np.all(np.isfinite(r["creep"]))
