@@ -131,26 +131,27 @@ def _ac_bogie(k: RatingRatios) -> dict:
     return {**_induction(k), **_scaled(TorqueTrimParameters, {"floor_torque": k.torque})}
 
 
+def _top_speed_point(axles: int, envelope: EnvelopeParameters):
+    """(request [N m per motor], commands, motor speeds [rad/s]) of ``envelope``'s notch 8 just
+    below its maximum speed, for ``axles`` motors."""
+    import numpy as np
+
+    speed = 0.999 * envelope.max_speed
+    request = float(motor_torque(speed, 8, envelope))
+    omega = np.full(axles, speed / envelope.wheel_radius * envelope.gear_ratio)
+    return request, np.full(axles, request), omega
+
+
 def _series_top_emf(options: dict, envelope: EnvelopeParameters) -> float:
     """The alternator EMF [V] the dc-series circuit with ``options`` needs to carry
     ``envelope``'s notch-8 request at the maximum speed: its own steady state there (the
     motors at full field, their IR drop and the rectifier's commutation drop), the ceiling
     lifted out of the way."""
-    import numpy as np
-
     from drives.circuits import make_circuit
 
     circuit = make_circuit("dc-series", options={**options, "max_emf": 9e4})
-    speed = 0.999 * envelope.max_speed
-    request = float(motor_torque(speed, 8, envelope))
-    omega = np.full(circuit.axles, speed / envelope.wheel_radius * envelope.gear_ratio)
-    return float(circuit.initial_state(np.full(circuit.axles, request), omega)[-1])
-
-
-def _motor_fields(cls, given: dict) -> dict:
-    """The fields of ``given`` that ``cls`` has."""
-    names = {f.name for f in dataclasses.fields(cls)}
-    return {name: value for name, value in given.items() if name in names}
+    _, commands, omega = _top_speed_point(circuit.axles, envelope)
+    return float(circuit.initial_state(commands, omega)[-1])
 
 
 def series_ceiling_ratio(fields: dict, envelope: EnvelopeParameters = REFERENCE) -> float:
@@ -197,11 +198,7 @@ def _dc_series(k: RatingRatios, envelope: EnvelopeParameters, given: dict) -> di
     derived = {} if k == _UNIT else {**motor, **alternator}
     # the ceiling in proportion to what the circuit as built (derived, then the user's fields)
     # needs at the maximum speed; a ceiling the user gives is kept as given
-    own = {
-        **derived,
-        **_motor_fields(SeriesMotorParameters, given),
-        **_motor_fields(MainAlternatorParameters, given),
-    }
+    own = {**derived, **given}
     own.pop("max_emf", None)
     need = series_ceiling_ratio(own, envelope)
     if need != 1.0 and "max_emf" not in given:
@@ -241,10 +238,7 @@ def check_top_speed(circuit, envelope: EnvelopeParameters, where: str = "") -> N
     the fields that decide it, before any run."""
     import numpy as np
 
-    speed = 0.999 * envelope.max_speed
-    request = float(motor_torque(speed, 8, envelope))
-    omega = np.full(circuit.axles, speed / envelope.wheel_radius * envelope.gear_ratio)
-    commands = np.full(circuit.axles, request)
+    request, commands, omega = _top_speed_point(circuit.axles, envelope)
     try:
         torque = np.asarray(circuit.torque(circuit.initial_state(commands, omega)), float)
         delivered = f"it delivers {float(torque.min()):.0f} N m"

@@ -131,8 +131,8 @@ class TractionConfig:
     @classmethod
     def from_dict(cls, data: dict) -> TractionConfig:
         """The config of ``to_dict``'s plain values (a controller's field dict back into its
-        law's parameter object: ``data["controller_law"]`` names the law, as
-        ``Results.save`` stores it; a sanding field dict is taken as it is).
+        law's parameter object, ``data["controller_law"]``; a sanding field dict is taken as
+        it is).
 
         Parameters
         ----------
@@ -153,8 +153,14 @@ class TractionConfig:
         return cls(**values)
 
     def to_dict(self) -> dict:
-        """Plain values (a controller or sanding parameter object as its field dict)."""
+        """Plain values (a controller or sanding parameter object as its field dict; a
+        controller's law then named in ``"controller_law"``, for ``from_dict``)."""
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        if dataclasses.is_dataclass(self.controller):
+            # the parameter classes make_controller takes as objects are one law's each
+            out["controller_law"] = next(
+                law for law, (cls, _) in CONTROLLERS.items() if type(self.controller) is cls
+            )
         for name in ("controller", "sanding"):
             if dataclasses.is_dataclass(out[name]):
                 out[name] = dataclasses.asdict(out[name])

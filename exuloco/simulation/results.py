@@ -337,7 +337,7 @@ class Results:
             "undelivered": list(self.undelivered),
             "over_rating": list(self.over_rating),
             "friction_names": list(condition_names()),
-            **({} if self.config is None else {"config": _config_dict(self)}),
+            **({} if self.config is None else {"config": self.config.to_dict()}),
         }
 
     def save(self, directory, format: str = "npz") -> Path:
@@ -457,15 +457,6 @@ class Results:
             meta.get("over_rating", []),
             TractionConfig.from_dict(meta["config"]) if "config" in meta else None,
         )
-
-
-def _config_dict(r: Results) -> dict:
-    """The run's ``TractionConfig`` as plain values, naming the law of a controller given as
-    a parameter object (``TractionConfig.from_dict`` builds it back)."""
-    data = r.config.to_dict()
-    if isinstance(data["controller"], dict):
-        data["controller_law"] = r.controller
-    return data
 
 
 def _run_id(t: np.ndarray, series: dict, meta: dict) -> str:

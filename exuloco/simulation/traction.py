@@ -359,7 +359,6 @@ class TractionChain:
             raise ValueError(
                 f"parts.circuit has {parts.circuit.axles} axles, the chain {self.axles}"
             )
-        self.parts = parts
         self.circuit = parts.circuit
         #: the per-axle drive of a "dc" or "ac" circuit (None for shared circuits)
         self.drive = getattr(self.circuit, "drive", None)

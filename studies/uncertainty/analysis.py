@@ -294,21 +294,19 @@ def follow_rules(overrides: dict) -> dict:
     >>> round(o["drive.saturated_flux_constant"], 2), round(o["drive.max_emf"])
     (12.12, 1562)
     """
-    from drives.dc_series import MainAlternatorParameters
     from drives.ratings import series_ceiling_ratio
-    from drives.series_motor import SeriesMotorParameters, fitted_flux_constant
+    from drives.series_motor import fitted_flux_constant
 
     o = dict(overrides)
     knee = o.get("drive.saturation_current")
     if knee is not None and "drive.saturated_flux_constant" not in o:
         o["drive.saturated_flux_constant"] = fitted_flux_constant(knee)
-    if "drive.max_emf" in o:
-        names = {
-            f.name
-            for cls in (SeriesMotorParameters, MainAlternatorParameters)
-            for f in dataclasses.fields(cls)
-        } - {"max_emf"}
-        circuit = {k[6:]: v for k, v in o.items() if k.startswith("drive.") and k[6:] in names}
+    if "drive.max_emf" in o:  # the circuit's other fields set the need the margin is kept over
+        circuit = {
+            k.removeprefix("drive."): v
+            for k, v in o.items()
+            if k.startswith("drive.") and k != "drive.max_emf"
+        }
         o["drive.max_emf"] *= series_ceiling_ratio(circuit)
     return o
 
