@@ -37,3 +37,18 @@ def lazy_report(package: str, names):
         raise AttributeError(f"module {package!r} has no attribute {name!r}")
 
     return __getattr__
+
+
+def rod_heights() -> dict[str, str]:
+    """The default traction-rod height, its plausible range (the register's) and the
+    high-rod set's [m]."""
+    from exuloco.inputs.assumptions import entry
+    from exuloco.inputs.parameters import HIGH_ROD_SET, parameter_set
+
+    rod = entry("LocomotiveParameters", "traction_rod_height")
+    return {
+        "rod": f"{rod.value:g}",
+        "rod_low": f"{rod.low:g}",
+        "rod_high": f"{rod.high:g}",
+        "high_rod": f"{parameter_set(HIGH_ROD_SET).traction_rod_height:.2f}",
+    }

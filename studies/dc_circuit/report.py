@@ -64,10 +64,12 @@ NOTES = {
         "DC circuit's rail for the same force: each circuit puts its torque on other axles "
         "(AC by axle load, the series motors by their characteristic), and the wear rate is "
         "not linear in creep. The verdict hangs on how far the leading axles unload, set by "
-        "the assumed traction-rod height (`traction_rod_height`, range in "
-        "docs/ASSUMPTIONS.md): at the top of its range (the `gt46ace-high-rod` set, "
-        "docs/LOCOMOTIVES.md) the series circuit's leading axles reach the threshold and the "
-        "circuits part."
+        "the assumed traction-rod height (`traction_rod_height`, {rod} m, plausible "
+        "{rod_low}-{rod_high} m: docs/ASSUMPTIONS.md). Over that range it does not move the "
+        "wet-traction ratio (its Sobol' indices 0.00, docs/reports/uncertainty); above it, "
+        "with the rod at the bogie frame's mass centre ({high_rod} m, the `gt46ace-high-rod` "
+        "set, docs/LOCOMOTIVES.md), the series circuit's leading axles reach the threshold "
+        "and the circuits part."
     ),
 }
 
@@ -143,6 +145,7 @@ def numbers(rows: list, ac: dict, wall: float = float("nan")) -> dict[str, str]:
     reading = NOTES["same" if same else "differs"].format(
         **spread,
         within=f"{100 * SAME_TRACTION:.1f}",
+        **_template.rod_heights(),
         creep_max=f"{100 * max(r['creep_max'] for r in rows):.2f}",
         threshold=f"{100 * LocomotiveParameters().creep_threshold:.2f}",
     )

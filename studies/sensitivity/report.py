@@ -88,9 +88,11 @@ NOTES = {
         "reaches even the smallest threshold anywhere on the grid, so no creep controller acts "
         "and both drives deliver the envelope's request. A difference needs an axle at the "
         "threshold, which on this locomotive depends on how far the traction unloads the "
-        "leading axles: the assumed traction-rod height (`traction_rod_height`, range in "
-        "docs/ASSUMPTIONS.md; the `gt46ace-high-rod` set holds them at the threshold on "
-        "Polach's wet rail). The paper's AC/DC differences are not reproduced by this grid."
+        "leading axles: the assumed traction-rod height (`traction_rod_height`, {rod} m, "
+        "plausible {rod_low}-{rod_high} m: docs/ASSUMPTIONS.md); the `gt46ace-high-rod` set, "
+        "the rod at the bogie frame's mass centre ({high_rod} m, above that range), holds "
+        "them at the threshold on Polach's wet rail. The paper's AC/DC differences are not "
+        "reproduced by this grid."
     ),
     "failed_section": "\n\n## Failed cases\n\n{cases}",
     "failed_case": "- `{case_id}` {drive} {overrides}: {error}",
@@ -293,7 +295,7 @@ def _observations(data, table, xs, ys, phase) -> list[str]:
             for q in ("wear_mass_g", "traction_kN")
         )
         note = NOTES["spread_idle" if everywhere_idle else "spread"]
-        out.append(note.format(spread=spread * 100))
+        out.append(note.format(spread=spread * 100, **_template.rod_heights()))
     return out
 
 
